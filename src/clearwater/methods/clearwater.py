@@ -44,9 +44,12 @@ docs/default-method.md for the results.
 
 from __future__ import annotations
 
+import threading
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 import cv2
+import numba
 import numpy as np
 
 from ..ops._clearwater_kernels import render_kernel
@@ -56,13 +59,17 @@ from ..ops.lamp_compensation import GRID_COLS, GRID_ROWS, gain_grid, illuminatio
 from ..ops.saturation_matrix import saturation_matrix
 from .registry import Method, Param
 
-__all__ = ["METHOD", "MIN_SPAN", "STAT_KEYS"]
+__all__ = ["METHOD", "MIN_SPAN", "STAT_KEYS", "BAND_PIXELS"]
 
 #: Smallest stretch span (0..1 scale): a channel is amplified at most 20 times, and a
 #: flat channel keeps its level instead of becoming black or white.
 MIN_SPAN = 0.05
 #: The statistics ``estimate`` returns and ``render`` needs, with their shapes.
 STAT_KEYS = {"lamp_gain": (GRID_ROWS, GRID_COLS), "compensation": (2,), "low": (3,), "high": (3,)}
+
+#: Fewest pixels worth a band of their own when ``render`` splits a frame over threads
+#: (a hand-off costs tens of microseconds; 2**18 pixels take about 0.5 ms).
+BAND_PIXELS = 2**18
 
 PARAMS = (
     Param("red", 1.2, "red compensation strength alpha (Ancuti et al. 2018, Eq. 4; paper: 1)", float, 0.0, 3.0),
@@ -156,9 +163,44 @@ def _render(image: np.ndarray, stats: dict, *, midtone: float = -0.075, contrast
     gain = np.ascontiguousarray(s["lamp_gain"])
     use_gain = bool(np.any(gain != 1.0))
     out = np.empty_like(src)
-    h, w = src.shape[:2]
-    render_kernel(src.reshape(h, w * 3), out.reshape(h, w * 3), gain, use_gain, coef)
+    _render_bands(src, out, gain, use_gain, coef)
     return out
+
+
+_pool: tuple[int, ThreadPoolExecutor] | None = None
+_pool_lock = threading.Lock()
+
+
+def _helpers(n: int) -> ThreadPoolExecutor:
+    """The threads that render the other bands (made once, grown when more are asked for)."""
+    global _pool
+    with _pool_lock:
+        if _pool is None or _pool[0] < n:
+            _pool = (n, ThreadPoolExecutor(max_workers=n, thread_name_prefix="clearwater-render"))
+        return _pool[1]
+
+
+def _render_bands(src: np.ndarray, out: np.ndarray, gain: np.ndarray, use_gain: bool, coef: np.ndarray) -> None:
+    """Run the kernel on bands of rows, one per numba thread (``numba.get_num_threads``).
+
+    The kernel releases the GIL, so the bands run at once; the calling thread renders
+    the last one. The thread count is numba's, thread-local, so a caller with frames in
+    flight (``numba.set_num_threads(1)`` in each worker) renders each frame in one band.
+    Rows are independent: the output is the same for any number of bands.
+    """
+    h, w = src.shape[:2]
+    flat_src, flat_out = src.reshape(h, w * 3), out.reshape(h, w * 3)
+    bands = max(1, min(numba.get_num_threads(), (h * w) // BAND_PIXELS, h))
+    if bands == 1:
+        render_kernel(flat_src, flat_out, gain, use_gain, coef, 0, h)
+        return
+    edges = [h * k // bands for k in range(bands + 1)]
+    pool = _helpers(bands - 1)
+    jobs = [pool.submit(render_kernel, flat_src[a:b], flat_out[a:b], gain, use_gain, coef, a, h)
+            for a, b in zip(edges[:-2], edges[1:-1])]
+    render_kernel(flat_src[edges[-2]:], flat_out[edges[-2]:], gain, use_gain, coef, edges[-2], h)
+    for job in jobs:
+        job.result()
 
 
 def _reference(image: np.ndarray, *, red: float = 1.2, blue: float = 0.2, low_percent: float = 0.5, high_percent: float = 0.16, midtone: float = -0.075, contrast: float = 0.1, saturation: float = 0.71, mix: float = 0.1, lamp: float = 0.25, stats_size: int = 256) -> np.ndarray:

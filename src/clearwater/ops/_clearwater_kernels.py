@@ -9,6 +9,14 @@ arithmetic, no table look-ups in the inner loop (so it vectorises),
 ``error_model='numpy'``, ``nogil`` so two frames can be in flight on two cores,
 ``cache=True``. ``fastmath`` only reorders finite arithmetic here (inputs are
 uint8, every division is by a constant > 0).
+
+The kernel renders any band of rows of a frame (``row0``, ``total_height``), so a
+caller can split one frame over threads (``nogil``); every row is computed alone, so
+the output does not depend on the split. Not numba's ``parallel``: its outlined loop
+compiles the arithmetic differently (``fastmath`` lets LLVM re-associate the sums by
+context), which changed about 10 pixels of a 1080p frame by one level; this kernel's
+float instructions are the same, in the same order, as the single-band kernel it
+replaced (compared in the generated assembly), so the output is unchanged to the bit.
 """
 
 from __future__ import annotations
@@ -26,6 +34,8 @@ def render_kernel(
     gain: np.ndarray,
     use_gain: bool,
     coef: np.ndarray,
+    row0: int,
+    total_height: int,
 ) -> None:
     """Render ``src`` (uint8, shape (H, W*3), RGB interleaved) into ``dst`` (same).
 
@@ -33,8 +43,11 @@ def render_kernel(
     (float32, 19) packs: 0-1 the red and blue compensation gains, 2-4 the stretch
     lows, 5-7 the reciprocal spans, 8-9 the tone coefficients (midtone, contrast),
     10-18 the row-major saturation matrix scaled by ``1 - mix``, then ``mix`` at 19.
+    ``src`` and ``dst`` hold rows ``row0 .. row0 + src.shape[0] - 1`` of a frame of
+    ``total_height`` rows (the whole frame: ``0`` and ``src.shape[0]``); the lamp gain
+    is interpolated for those rows of the whole frame.
     """
-    height = src.shape[0]
+    height = total_height
     width = src.shape[1] // 3
     rows = gain.shape[0]
     cols = gain.shape[1]
@@ -84,9 +97,9 @@ def render_kernel(
         starts[k] = min(starts[k], starts[k + 1])
     row_grid = np.empty(cols, dtype=np.float32)
     row_gain = np.ones(width, dtype=np.float32)
-    for i in range(height):
+    for i in range(src.shape[0]):
         if use_gain:
-            p = (i + 0.5) * (rows / height) - 0.5
+            p = (i + row0 + 0.5) * (rows / height) - 0.5
             p = min(max(p, 0.0), rows - 1.0)
             r0 = int(np.floor(p))
             r1 = min(r0 + 1, rows - 1)
