@@ -52,7 +52,7 @@ import cv2
 import numba
 import numpy as np
 
-from ..ops._clearwater_kernels import render_kernel
+from ..ops._clearwater_kernels import channel_means, render_kernel
 from ..ops.channel_compensation import compensate_channels, compensation_gains
 from ..ops.histogram_stretch import saturation_limits
 from ..ops.lamp_compensation import GRID_COLS, GRID_ROWS, gain_grid, illumination_grid, nonuniformity_weight, upsample_grid
@@ -104,6 +104,13 @@ def _small(image: np.ndarray, stats_size: int) -> np.ndarray:
     return x
 
 
+def _channel_means(x: np.ndarray) -> np.ndarray:
+    """``x.mean(axis=(0, 1))``, the same to the bit; compiled for the usual contiguous float64 frame."""
+    if x.dtype == np.float64 and x.ndim == 3 and x.flags.c_contiguous and x.shape[0] * x.shape[1] > 0:
+        return channel_means(x)
+    return x.mean(axis=(0, 1))
+
+
 def _stats_from_small(small: np.ndarray, *, red: float, blue: float, low_percent: float, high_percent: float, lamp: float) -> dict[str, np.ndarray]:
     """All global statistics from a small float64 RGB frame in 0..1."""
     if low_percent + high_percent >= 100.0:
@@ -112,7 +119,7 @@ def _stats_from_small(small: np.ndarray, *, red: float, blue: float, low_percent
     strength = lamp * nonuniformity_weight(illum)
     gain = gain_grid(illum, strength=strength)
     lit = np.minimum(small * upsample_grid(gain, small.shape[:2])[..., None], 1.0) if strength > 0 else small
-    comp = compensation_gains(lit.mean(axis=(0, 1)), red=red, blue=blue)
+    comp = compensation_gains(_channel_means(lit), red=red, blue=blue)
     compensated = compensate_channels(lit, gains=comp)
     low, high = saturation_limits(compensated, low_percent=low_percent, high_percent=high_percent)
     return {"lamp_gain": gain, "compensation": comp, "low": low, "high": high}
