@@ -8,6 +8,7 @@ import pytest
 
 from clearwater._threads import get_threads, set_threads
 from clearwater.ops import _fused
+from clearwater.ops.block_pool import block_pool
 from clearwater.ops.colour_spaces import linear_to_srgb, srgb_to_linear
 from clearwater.ops.unsharp_mask import gaussian_ksize
 
@@ -20,14 +21,6 @@ def _frame(h=H, w=W):
     return cv2.GaussianBlur(RNG.integers(0, 256, (h, w, 3), dtype=np.uint8), (0, 0), 1.5)
 
 
-def _block_mean(x2d):
-    out = np.empty((GH, GW))
-    for i in range(GH):
-        for j in range(GW):
-            out[i, j] = x2d[i * S : (i + 1) * S, j * S : (j + 1) * S].mean()
-    return out
-
-
 def test_histogram3_equals_bincount():
     img = _frame()
     hist = np.zeros((5, 768), np.int64)
@@ -36,41 +29,63 @@ def test_histogram3_equals_bincount():
     np.testing.assert_array_equal(hist.sum(0), ref)
 
 
+def _block_reduce(x3d, fn, s=S):
+    gh, gw = -(-x3d.shape[0] // s), -(-x3d.shape[1] // s)
+    return np.array([[fn(x3d[i * s : (i + 1) * s, j * s : (j + 1) * s].reshape(-1, x3d.shape[2]), axis=0)
+                      for j in range(gw)] for i in range(gh)])
+
+
 def test_sharpen_and_pool_matches_unsharp_formula():
     src = _frame()
     k = gaussian_ksize(1.0)
     blur = cv2.GaussianBlur(src, (k, k), 1.0)
     dst = np.empty_like(src)
-    gray = np.empty(GH * GW, np.float32)
+    graysum = np.empty(GH * GW, np.float32)
+    bmin = np.empty(GH * GW * 3, np.uint8)
     _fused.sharpen_and_pool(src.reshape(-1), blur.reshape(-1), dst.reshape(-1), H, W, S, GH, GW, np.float32(0.8),
-                            np.float32(5.0), True, gray)
+                            np.float32(5.0), True, graysum, bmin)
     d = src.astype(np.float64) - blur
     sharp = np.clip(np.rint(src + np.where(np.abs(d) >= 5, 0.8 * d, 0.0)), 0, 255)
     assert np.abs(dst - sharp).max() <= 1  # float32 vs float64 rounding at .5
     assert (dst != sharp).mean() < 0.01
-    np.testing.assert_allclose(gray.reshape(GH, GW), _block_mean(dst.astype(np.float64) @ [0.299, 0.587, 0.114] / 255),
-                               atol=1e-5)
+    luma = (dst.astype(np.float64) @ [0.299, 0.587, 0.114])[..., None]
+    np.testing.assert_allclose(graysum.reshape(GH, GW), _block_reduce(luma, np.sum)[..., 0], rtol=1e-5)
+    np.testing.assert_array_equal(bmin.reshape(GH, GW, 3), _block_reduce(dst, np.min))
 
 
-def test_eroded_pooling_kernels_equal_numpy():
+def test_sharpen_and_pool_without_sharpening_pools_the_input():
+    src = _frame()
+    graysum = np.empty(GH * GW, np.float32)
+    bmin = np.empty(GH * GW * 3, np.uint8)
+    _fused.sharpen_and_pool(src.reshape(-1), src.reshape(-1), src.reshape(-1), H, W, S, GH, GW, np.float32(0.8),
+                            np.float32(5.0), False, graysum, bmin)
+    np.testing.assert_array_equal(bmin.reshape(GH, GW, 3), _block_reduce(src, np.min))
+
+
+@pytest.mark.parametrize("s", [1, 2, 4, 16])
+def test_block_stats_equal_block_pool(s):
+    img = _frame()
+    img[3, 7, 1] = 0  # isolated extremes in one channel only
+    img[30, 50, 2] = 255
+    gh, gw = -(-H // s), -(-W // s)
+    bmin = np.empty(gh * gw * 3, np.uint8)
+    bmax = np.empty(gh * gw * 3, np.uint8)
+    bsum = np.empty(gh * gw * 3, np.float32)
+    _fused.block_stats(img.reshape(-1), H, W, s, gh, gw, bmin, bmax, bsum)
+    np.testing.assert_array_equal(bmin.reshape(gh, gw, 3), block_pool(img, factor=s, reduce="min"))
+    np.testing.assert_array_equal(bmax.reshape(gh, gw, 3), block_pool(img, factor=s, reduce="max"))
+    counts = np.array([[min(s, H - i * s) * min(s, W - j * s) for j in range(gw)] for i in range(gh)])[..., None]
+    np.testing.assert_allclose(bsum.reshape(gh, gw, 3) / counts, block_pool(img, factor=s, reduce="mean"), rtol=1e-6)
+
+
+def test_block_mean_norm_min_is_the_pooled_dark_channel_of_i_over_a():
     img = _frame()
     eroded = cv2.erode(img, np.ones((7, 7), np.uint8))
-    dark = np.empty(H * W, np.uint8)
-    sums = np.empty(GH * GW * 3, np.float32)
-    bmax = np.empty(GH * GW, np.uint8)
-    _fused.eroded_min_and_pool(eroded.reshape(-1), img.reshape(-1), H, W, S, GH, GW, dark, sums, bmax)
-    # erosion commutes with the channel minimum: this is the dark channel
-    np.testing.assert_array_equal(dark.reshape(H, W), cv2.erode(img.min(axis=2), np.ones((7, 7), np.uint8)))
-    d2 = dark.reshape(H, W)
-    np.testing.assert_array_equal(bmax.reshape(GH, GW), [[d2[i * S : (i + 1) * S, j * S : (j + 1) * S].max() for j in range(GW)] for i in range(GH)])
-    counts = np.array([[min(S, H - i * S) * min(S, W - j * S) for j in range(GW)] for i in range(GH)])
-    for c in range(3):
-        np.testing.assert_allclose(sums.reshape(GH, GW, 3)[..., c] / counts, _block_mean(img[..., c].astype(float)), rtol=1e-5)
     atm = np.array([0.8, 0.6, 0.9])
     pooled = np.empty(GH * GW, np.float32)
     _fused.block_mean_norm_min(eroded.reshape(-1), (1 / (255 * atm)).astype(np.float32), H, W, S, GH, GW, pooled)
     ref = cv2.erode((img / 255.0 / atm).min(axis=2), np.ones((7, 7), np.uint8))  # dark(I / A)
-    np.testing.assert_allclose(pooled.reshape(GH, GW), _block_mean(ref), rtol=1e-5)
+    np.testing.assert_allclose(pooled.reshape(GH, GW), block_pool(ref, factor=S, reduce="mean"), rtol=1e-5)
 
 
 def _grid_args(a, b):
@@ -114,20 +129,6 @@ def test_curve_polynomials_error_bound():
     assert np.abs(np.polynomial.polynomial.polyval(x**0.25, penc.astype(np.float64)) - linear_to_srgb(x)).max() * 255 < 0.01
 
 
-def test_top_mean_colour_equals_sorted_selection():
-    img = _frame(64, 64)
-    lut = np.tile(np.arange(256, dtype=np.uint8), 3)
-    dark = cv2.erode(img.min(axis=2), np.ones((5, 5), np.uint8)).reshape(-1)
-    n = 40
-    got = _fused.top_mean_colour(dark, img.reshape(-1), lut, n)
-    order = np.argsort(-dark.astype(int), kind="stable")
-    thr = dark[order[n - 1]]
-    gt = img.reshape(-1, 3)[dark > thr].astype(float)
-    eq = img.reshape(-1, 3)[dark == thr].astype(float)
-    ref = (gt.sum(0) + eq.mean(0) * (n - len(gt))) / n / 255
-    np.testing.assert_allclose(got, ref, rtol=1e-12)
-
-
 def test_set_threads_sets_both_pools_and_validates():
     before = get_threads()
     try:
@@ -152,29 +153,3 @@ def test_grid_recover_equals_numpy_and_means():
     ref = np.clip((p - atm.astype(float)) / t + atm, 0, 1)
     np.testing.assert_allclose(out, ref, atol=1e-5)
     np.testing.assert_allclose(means, ref.mean(0), atol=1e-5)
-
-
-@pytest.mark.parametrize("nchunks", [1, 5, 37])
-def test_channel_extremes_equal_numpy_min_max(nchunks):
-    img = RNG.integers(20, 230, (H, W, 3), dtype=np.uint8)
-    img[3, 7, 1] = 3  # an isolated extreme in one channel only
-    img[30, 50, 2] = 251
-    lo = np.empty(3, np.uint8)
-    hi = np.empty(3, np.uint8)
-    _fused.channel_extremes(img.reshape(-1), H, W, nchunks, lo, hi)
-    np.testing.assert_array_equal(lo, img.reshape(-1, 3).min(axis=0))
-    np.testing.assert_array_equal(hi, img.reshape(-1, 3).max(axis=0))
-
-
-@pytest.mark.parametrize("n", [1, 7, 300, H * W])
-@pytest.mark.parametrize("s", [1, 4])
-def test_top_mean_colour_blocks_equals_the_full_scan(n, s):
-    img = _frame()
-    dark = cv2.erode(img.min(axis=2), np.ones((5, 5), np.uint8))
-    dark[10, 11] = 255  # an isolated maximum
-    gh, gw = -(-H // s), -(-W // s)
-    bmax = np.array([[dark[i * s : (i + 1) * s, j * s : (j + 1) * s].max() for j in range(gw)] for i in range(gh)], np.uint8)
-    lut = np.concatenate([np.clip(np.arange(256) * f, 0, 255) for f in (1.2, 1.0, 0.8)]).astype(np.uint8)
-    full = _fused.top_mean_colour(dark.reshape(-1), img.reshape(-1), lut, n)
-    part = _fused.top_mean_colour_blocks(dark.reshape(-1), img.reshape(-1), lut, n, bmax.reshape(-1), H, W, s, gh, gw)
-    np.testing.assert_allclose(part, full, rtol=1e-12)

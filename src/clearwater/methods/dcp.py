@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from ..ops.dark_channel import dehaze
-from .rajesh2019 import CITATION, MIN_LIGHT, P_DCP, _fast_dehaze, _grid_estimate
+from .rajesh2019 import CITATION, MIN_LIGHT, P_DCP, _fast_dehaze, _grid_estimate, grid_atmospheric_light
 from .registry import Method
 
 
@@ -31,9 +31,7 @@ def _render(frame: np.ndarray, stats: dict, **p: Any) -> np.ndarray:
 
 
 def _reference(x: np.ndarray, **p: Any) -> np.ndarray:
-    from ..ops.dark_channel import atmospheric_light, dark_channel
-
-    atm = atmospheric_light(x, dark_channel(x, patch=p["patch"]), top_fraction=p["top_fraction"], mode="mean")
+    atm = grid_atmospheric_light(x, p)
     return dehaze(
         x, patch=p["patch"], omega=p["omega"], t0=p["t0"], radius=p["radius"], eps=p["eps"],
         atmospheric=np.maximum(atm, MIN_LIGHT),

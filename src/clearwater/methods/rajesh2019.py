@@ -47,6 +47,7 @@ import cv2
 import numpy as np
 
 from ..ops import _fused
+from ..ops.block_pool import block_pool
 from ..ops.chromatic_adaptation import CATS, matrix_rgb_adaptation
 from ..ops.clahe import clahe_lab_continuous, matlab_clip_limit
 from ..ops.colour_balance import colour_balance
@@ -58,7 +59,7 @@ from ..ops.unsharp_mask import gaussian_ksize, unsharp_mask
 from ..ops.white_estimate import WHITE_METHODS, estimate_white
 from .registry import Method, Param
 
-__all__ = ["METHODS", "grid_factor", "grid_patch"]
+__all__ = ["METHODS", "dark_grid_factor", "grid_atmospheric_light", "grid_factor", "grid_patch"]
 
 CITATION = (
     "V. Rajesh, 'Image Enhancement for Underwater Mining Applications', MSc thesis, ISEP/LSA, 2019; "
@@ -94,7 +95,7 @@ P_DCP = (
     Param("radius", 60, "guided filter radius in pixels", int, 1, 500),
     Param("eps", 1e-4, "guided filter regularisation (0..1 guide)", float, 1e-8, 1.0),
     Param("top_fraction", 0.001, "fraction of the brightest dark-channel pixels that give A", float, 1e-5, 0.1),
-    Param("grid", 0, "fast path: DCP grid factor s (0 = auto, H // 256 clipped to 1..8); reference ignores it", int, 0, 16),
+    Param("grid", 0, "DCP grid factor s (0 = auto, H // 256 clipped to 1..8): A on the grid in both paths, the fast transmission too", int, 0, 16),
 )
 P_WHITE = (
     Param("white", "gray-world", "white estimate the adaptation starts from", str, choices=WHITE_METHODS),
@@ -143,6 +144,27 @@ def grid_patch(patch: int, s: int) -> int:
     return best
 
 
+def dark_grid_factor(s: int) -> int:
+    """The finer grid of the dark channel inside the guided-filter grid ``s``: ``s / 2``
+    for even ``s``, else 1 (full resolution). The dark channel is MIN-pooled onto it,
+    eroded there, and area-pooled by ``f = s / s_d`` onto the coarse grid: min-pooling
+    straight onto the coarse grid biased the transmission low (a 12 px square aligned
+    to 4 px blocks for He's centred 15 px one) and lost 5 dB against the reference on
+    lamp-lit frames; the two levels reach 44-47 dB."""
+    return s // 2 if s % 2 == 0 else 1
+
+
+def _sum_pool(x: np.ndarray, f: int, gh: int, gw: int) -> np.ndarray:
+    """Sums over ``f x f`` cells of a fine grid ``x`` (ghd, gwd[, c]) onto the coarse
+    (gh, gw[, c]) grid (the far cells clipped)."""
+    if f == 1:
+        return x
+    c = x.shape[2] if x.ndim == 3 else 1
+    out = np.empty((gh, gw) + x.shape[2:], np.float32)
+    _fused.sum_pool(np.ascontiguousarray(x, np.float32).reshape(-1), x.shape[1], c, f, gh, gw, out.reshape(-1))
+    return out
+
+
 def _white(encoded: np.ndarray, p: dict) -> np.ndarray:
     """The white in linear light: the estimator on the sRGB-encoded pixels, then decoded."""
     w = estimate_white(encoded, method=p["white"], percentile=p["white_percentile"])
@@ -172,21 +194,13 @@ def _limits_from_hist(hist: np.ndarray, clip_percent: float) -> tuple[np.ndarray
     return lo, hi
 
 
-def _stretch_table(frame: np.ndarray, p: dict, stretch: bool):
-    """Limits from the full-resolution histogram (exact) and the flat 3 x 256 table."""
-    if not stretch:
-        return None, None, np.tile(np.arange(256, dtype=np.uint8), 3)
+def _histogram_limits(frame: np.ndarray, clip_percent: float) -> tuple[np.ndarray, np.ndarray]:
+    """The percentile limits of :func:`stretch_limits` (``clip_percent > 0``), exactly, from
+    the full-resolution histogram (one fused pass)."""
     h, w = frame.shape[:2]
-    if p["clip_percent"] <= 0.0:  # Eq. 6.1: min / max, no histogram needed
-        lo8 = np.empty(3, np.uint8)
-        hi8 = np.empty(3, np.uint8)
-        _fused.channel_extremes(frame.reshape(-1), h, w, max(1, min(h, 16)), lo8, hi8)
-        lo, hi = lo8 / 255.0, hi8 / 255.0
-    else:
-        hist = np.zeros((max(1, min(h, 16)), 768), np.int64)
-        _fused.histogram3(frame.reshape(-1), h, w, hist)
-        lo, hi = _limits_from_hist(hist.sum(axis=0).reshape(3, 256), p["clip_percent"])
-    return lo, hi, np.ascontiguousarray(stretch_lut(lo, hi, channels=3).T).reshape(-1)
+    hist = np.zeros((max(1, min(h, 16)), 768), np.int64)
+    _fused.histogram3(frame.reshape(-1), h, w, hist)
+    return _limits_from_hist(hist.sum(axis=0).reshape(3, 256), clip_percent)
 
 
 @functools.lru_cache(maxsize=16)
@@ -212,36 +226,95 @@ def _grid_taps(h: int, w: int, s: int) -> tuple[np.ndarray, ...]:
     return taps
 
 
-def _grid_estimate(frame: np.ndarray, p: dict, *, stretch: bool, want_white: bool) -> dict[str, np.ndarray]:
-    """Limits, A and (optionally) the white of the stretched frame P.
+def _stretch_affine(low: np.ndarray, high: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Eq. 6.1 as ``P = gain I + offset`` on the 0..255 scale, per channel; a channel with
+    ``high - low <= 1e-6`` passes unchanged (gain 1, offset 0)."""
+    lo = np.asarray(low, dtype=np.float64)
+    span = np.asarray(high, dtype=np.float64) - lo
+    ok = span > 1e-6
+    gain = np.where(ok, 1.0 / np.where(ok, span, 1.0), 1.0)
+    return gain, np.where(ok, -255.0 * lo * gain, 0.0)
 
-    Limits: exact, from the full-resolution histogram. A: exact up to P's 8-bit rounding,
-    from the full-resolution dark channel of P (one fused pass, an OpenCV erosion, a
-    histogram threshold for the top fraction). The white: the estimator on P dehazed on
-    the grid (block means of P, the full-resolution dark channel of P/A pooled onto the
-    grid, the grid guided filter), as the render step does for the sharpened frame.
+
+def _grid_dark(pmin: np.ndarray, k: int) -> np.ndarray:
+    """The dark channel on a grid from the min-pooled (g, g', 3) uint8 image: erosion over
+    ``k`` cells, then the minimum over the channels (flat, uint8)."""
+    e = _erode(np.ascontiguousarray(pmin), k)
+    out = np.empty(e.shape[0] * e.shape[1], np.uint8)
+    _fused.channel_min(e.reshape(-1), out)
+    return out
+
+
+def _grid_transmission(fmin: np.ndarray, atm: np.ndarray, kd: int, f: int, gh: int, gw: int, omega: float) -> np.ndarray:
+    """``1 - omega * dark(I / A)`` on the coarse (gh, gw) grid from the min-pooled fine
+    grid ``fmin`` (uint8, (ghd, gwd, 3)): the per-channel erosion over ``kd`` fine cells,
+    ``min_c E_c / A_c``, area-pooled over ``f x f`` fine cells (erosion commutes with
+    positive scaling and the channel minimum)."""
+    ghd, gwd = fmin.shape[:2]
+    eroded = _erode(np.ascontiguousarray(fmin), kd)
+    pooled = np.empty(gh * gw, np.float32)
+    inv_a = (1.0 / (255.0 * np.asarray(atm, dtype=np.float64))).astype(np.float32)
+    _fused.block_mean_norm_min(eroded.reshape(-1), inv_a, ghd, gwd, f, gh, gw, pooled)
+    return np.float32(1.0) - np.float32(omega) * pooled.reshape(gh, gw)
+
+
+def _grids(h: int, w: int, p: dict) -> tuple[int, int, int, int, int, int, int, int]:
+    """``(s, gh, gw, s_d, ghd, gwd, kd, f)``: the guided-filter grid, the dark-channel
+    grid, the patch in dark-grid cells and the pooling factor between the two grids."""
+    s = grid_factor(h, p.get("grid", 0))
+    s_d = dark_grid_factor(s)
+    gh, gw = _grid_geometry(h, w, s)
+    ghd, gwd = _grid_geometry(h, w, s_d)
+    return s, gh, gw, s_d, ghd, gwd, grid_patch(int(p["patch"]), s_d), s // s_d
+
+
+def _grid_estimate(frame: np.ndarray, p: dict, *, stretch: bool, want_white: bool) -> dict[str, np.ndarray]:
+    """Limits, A and (optionally) the white of the stretched frame P, from one read of it.
+
+    One fused pass gives the minimum, maximum and sum of each channel over the blocks of
+    the dark-channel grid ``s_d`` (of the frame; of P itself when ``clip_percent > 0``,
+    whose limits need the histogram). Limits (Eq. 6.1): the extremes of the block
+    extremes, exact. The stretch is monotone per channel, so P's block minima are the
+    stretched block minima, exactly, and without clipping P's block means are the
+    stretched block means. A: :func:`_top_mean_colour` of P's block means over the grid
+    dark channel (the block minima eroded over ``kd`` cells), the definition both paths
+    share (:func:`grid_atmospheric_light`). The white: the estimator on P dehazed on the
+    coarse grid (:func:`_grid_transmission`, the grid guided filter on the block means),
+    as the render step does for the sharpened frame.
     """
     h, w = frame.shape[:2]
-    s = grid_factor(h, p.get("grid", 0))
-    gh, gw = _grid_geometry(h, w, s)
-    lo, hi, _ = _stretch_table(frame, p, stretch)
-    pst = _stretch_u8(frame, lo, hi, _buffer("rgb_a", frame.shape, np.uint8)) if stretch else frame
-    eroded = _erode(pst, p["patch"], _buffer("rgb_b", frame.shape, np.uint8))
-    dark = _buffer("u8a", (h, w), np.uint8)
-    sums = np.empty(gh * gw * 3, np.float32)
-    bmax = np.empty(gh * gw, np.uint8)
-    _fused.eroded_min_and_pool(eroded.reshape(-1), pst.reshape(-1), h, w, s, gh, gw, dark.reshape(-1), sums, bmax)
-    n = max(1, int(h * w * float(p["top_fraction"])))
-    # exact; reads only the blocks that can hold the brightest n (~2 % of a 1080p frame)
-    atm = np.maximum(
-        _fused.top_mean_colour_blocks(dark.reshape(-1), pst.reshape(-1), _IDENTITY3, n, bmax, h, w, s, gh, gw), MIN_LIGHT
-    )
-    stats = {"atmospheric": atm}
+    s, gh, gw, s_d, ghd, gwd, kd, f = _grids(h, w, p)
+    bmin = np.empty(ghd * gwd * 3, np.uint8)
+    bmax = np.empty(ghd * gwd * 3, np.uint8)
+    bsum = np.empty(ghd * gwd * 3, np.float32)
+    stats: dict[str, np.ndarray] = {}
+    gain, offset = np.ones(3), np.zeros(3)
+    if stretch and p["clip_percent"] > 0.0:
+        lo, hi = _histogram_limits(frame, p["clip_percent"])
+        pst = _stretch_u8(frame, lo, hi, _buffer("rgb_a", frame.shape, np.uint8))
+        _fused.block_stats(pst.reshape(-1), h, w, s_d, ghd, gwd, bmin, bmax, bsum)
+        pmin = bmin.reshape(ghd, gwd, 3)
+    else:
+        _fused.block_stats(frame.reshape(-1), h, w, s_d, ghd, gwd, bmin, bmax, bsum)
+        pmin = bmin.reshape(ghd, gwd, 3)
+        if stretch:
+            lo8, hi8 = np.empty(3, np.uint8), np.empty(3, np.uint8)
+            _fused.interleaved_extremes(bmin, bmax, lo8, hi8)
+            lo, hi = lo8 / 255.0, hi8 / 255.0
+            pmin = _stretch_u8(pmin, lo, hi)  # the values P takes there, exactly
+            gain, offset = _stretch_affine(lo, hi)
+    psum = bsum.reshape(ghd, gwd, 3)
+    g32, o32 = gain.astype(np.float32), (offset / 255.0).astype(np.float32)
     if stretch:
         stats["low"], stats["high"] = lo, hi
+    n = max(1, int(ghd * gwd * float(p["top_fraction"])))
+    mean_i = np.empty(3)  # the mean block means over the brightest cells of the grid dark channel
+    _fused.top_mean_blocks(_grid_dark(pmin, kd), bsum, _block_counts(h, w, s_d).reshape(-1), n, mean_i)
+    atm = np.maximum(np.clip(mean_i * gain + offset / 255.0, 0.0, 1.0), MIN_LIGHT)  # P's, 0..1
+    stats["atmospheric"] = atm
     if want_white:
-        pmean = sums.reshape(gh, gw, 3) / _block_counts(h, w, s)
-        t = _pooled_transmission(eroded, atm, h, w, s, gh, gw, p)
+        pmean = np.clip(_sum_pool(psum, f, gh, gw) / _block_counts(h, w, s) * g32 + o32, 0.0, 1.0).astype(np.float32)
+        t = _grid_transmission(pmin, atm, kd, f, gh, gw, p["omega"])
         gray = (pmean @ LUMA.astype(np.float32)).astype(np.float32)
         a, b = _grid_guided_coefficients(gray, t, max(1, round(p["radius"] / s)), p["eps"])
         j = np.empty((gh * gw, 3), np.float32)
@@ -256,19 +329,6 @@ def _grid_estimate(frame: np.ndarray, p: dict, *, stretch: bool, want_white: boo
         else:
             stats["white"] = _white(j, p)
     return stats
-
-
-def _pooled_transmission(eroded: np.ndarray, atm: np.ndarray, h: int, w: int, s: int, gh: int, gw: int, p: dict):
-    """``1 - omega * dark(I/A)`` area-subsampled onto the grid (as the fast guided filter
-    subsamples its input), from the per-channel erosion ``eroded`` of ``I`` (uint8):
-    ``dark(I/A) = min_c erode(I_c) / A_c`` at full resolution, without rounding."""
-    pooled = np.empty(gh * gw, np.float32)
-    inv_a = (1.0 / (255.0 * np.asarray(atm, dtype=np.float64))).astype(np.float32)
-    _fused.block_mean_norm_min(eroded.reshape(-1), inv_a, h, w, s, gh, gw, pooled)
-    return np.float32(1.0) - np.float32(p["omega"]) * pooled.reshape(gh, gw)
-
-
-_IDENTITY3 = np.tile(np.arange(256, dtype=np.uint8), 3)
 
 
 def _grid_guided_coefficients(gray: np.ndarray, t: np.ndarray, radius: int, eps: float) -> tuple[np.ndarray, np.ndarray]:
@@ -299,11 +359,7 @@ def _stretch_u8(frame: np.ndarray, low: np.ndarray, high: np.ndarray, dst: np.nd
     """Eq. 6.1 on uint8 as one per-channel affine ``cv2.transform`` (saturating, rounded):
     the values of :func:`~clearwater.ops.contrast_stretch.stretch_lut`, 6x faster than a
     3-channel ``cv2.LUT``. A channel with ``high - low <= 1e-6`` passes unchanged."""
-    lo = np.asarray(low, dtype=np.float64)
-    span = np.asarray(high, dtype=np.float64) - lo
-    ok = span > 1e-6
-    gain = np.where(ok, 1.0 / np.where(ok, span, 1.0), 1.0)
-    offset = np.where(ok, -255.0 * lo * gain, 0.0)
+    gain, offset = _stretch_affine(low, high)
     m = np.zeros((3, 4), np.float32)
     m[[0, 1, 2], [0, 1, 2]] = gain
     m[:, 3] = offset
@@ -313,14 +369,13 @@ def _stretch_u8(frame: np.ndarray, low: np.ndarray, high: np.ndarray, dst: np.nd
 def _fast_dehaze(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool, sharpen: bool, matrix: np.ndarray | None) -> np.ndarray:
     """Fast path from the frame to the recovered (and colour-corrected) uint8 image."""
     h, w = frame.shape[:2]
-    s = grid_factor(h, p.get("grid", 0))
-    gh, gw = _grid_geometry(h, w, s)
+    s, gh, gw, s_d, ghd, gwd, kd, f = _grids(h, w, p)
     if stretch:
         src = _stretch_u8(frame, stats["low"], stats["high"], _buffer("rgb_a", frame.shape, np.uint8))
     else:
         src = frame
     atm = np.maximum(np.asarray(stats["atmospheric"], dtype=np.float64), MIN_LIGHT)
-    gray = np.empty(gh * gw, np.float32)
+    graysum = np.empty(ghd * gwd, np.float32)
     if sharpen:
         k = gaussian_ksize(p["sigma"])
         blur = cv2.GaussianBlur(src, (k, k), sigmaX=p["sigma"], sigmaY=p["sigma"], borderType=cv2.BORDER_REFLECT_101,
@@ -329,12 +384,13 @@ def _fast_dehaze(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool, shar
         dst = _buffer("rgb_c", frame.shape, np.uint8)
     else:
         blur = dst = src
+    smin = np.empty(ghd * gwd * 3, np.uint8)
     _fused.sharpen_and_pool(
-        src.reshape(-1), blur.reshape(-1), dst.reshape(-1), h, w, s, gh, gw,
-        np.float32(p.get("amount", 0.0)), np.float32(p.get("threshold", 0.0)), sharpen, gray,
+        src.reshape(-1), blur.reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd,
+        np.float32(p.get("amount", 0.0)), np.float32(p.get("threshold", 0.0)), sharpen, graysum, smin,
     )
-    eroded = _erode(dst, p["patch"], _buffer("rgb_b", frame.shape, np.uint8))  # the blur is no longer needed
-    t = _pooled_transmission(eroded, atm, h, w, s, gh, gw, p)
+    gray = (_sum_pool(graysum.reshape(ghd, gwd), f, gh, gw) / _block_counts(h, w, s)[..., 0]).astype(np.float32)
+    t = _grid_transmission(smin.reshape(ghd, gwd, 3), atm, kd, f, gh, gw, p["omega"])
     a, b = _grid_guided_coefficients(gray.reshape(gh, gw), t, max(1, round(p["radius"] / s)), p["eps"])
     ry0, ry1, rwy, cx0, cx1, cwx = _grid_taps(h, w, s)
     out = np.empty_like(frame)
@@ -385,14 +441,25 @@ def _ref_dehaze(x: np.ndarray, atm: np.ndarray, p: dict) -> np.ndarray:
     return recover(x, t, atm, t0=p["t0"])
 
 
+def grid_atmospheric_light(x: np.ndarray, p: dict) -> np.ndarray:
+    """A as both paths define it (float64 here): the mean colour of the brightest
+    ``top_fraction`` of the grid dark channel, over the block means of ``x``. The grid
+    dark channel is the dark channel of the min-pooled image over ``grid_patch``
+    blocks: the dark channel over a square of about ``patch`` pixels aligned to the
+    blocks (:mod:`clearwater.ops.block_pool`)."""
+    s = dark_grid_factor(grid_factor(x.shape[0], p.get("grid", 0)))
+    k = grid_patch(int(p["patch"]), s)
+    dark = dark_channel(block_pool(x, factor=s, reduce="min"), patch=k)
+    return atmospheric_light(block_pool(x, factor=s, reduce="mean"), dark, top_fraction=p["top_fraction"], mode="mean")
+
+
 def _ref_stats(x: np.ndarray, p: dict, *, stretch: bool, want_white: bool):
     if stretch:
         lo, hi = stretch_limits(x, clip_percent=p["clip_percent"])
         pst = contrast_stretch(x, low=lo, high=hi)
     else:
         pst = x
-    atm = atmospheric_light(pst, dark_channel(pst, patch=p["patch"]), top_fraction=p["top_fraction"], mode="mean")
-    atm = np.maximum(atm, MIN_LIGHT)
+    atm = np.maximum(grid_atmospheric_light(pst, p), MIN_LIGHT)
     white = _white(_ref_dehaze(pst, atm, p), p) if want_white else None
     return pst, atm, white
 

@@ -27,11 +27,8 @@ import numpy as np  # noqa: E402
 
 __all__ = [
     "histogram3",
-    "channel_extremes",
+    "block_stats",
     "sharpen_and_pool",
-    "top_mean_colour",
-    "top_mean_colour_blocks",
-    "eroded_min_and_pool",
     "block_mean_norm_min",
     "grid_recover",
     "grid_axis",
@@ -117,58 +114,123 @@ def histogram3(img, h, w, hist):  # pragma: no cover - compiled
                 h2[r[3 * x + 2]] += 1
 
 
+@nb.njit(inline="always", **_JIT_FAST)
+def _combine(kind, a, b):  # pragma: no cover - compiled
+    if kind == 0:
+        return min(a, b)
+    if kind == 1:
+        return max(a, b)
+    return a + b
+
+
+@nb.njit(**_JIT_FAST)
+def _halve(src, dst, pairs, kind):  # pragma: no cover - compiled
+    """``dst[3j + c] = combine(src[6j + c], src[6j + 3 + c])`` for ``j < pairs``: adjacent
+    pixels of an interleaved row combined. Unsigned index arithmetic: with it the loop
+    vectorises (5.7x faster than signed ``3 * j`` indices)."""
+    u1, u2, u3, u4, u5, u6 = np.uint64(1), np.uint64(2), np.uint64(3), np.uint64(4), np.uint64(5), np.uint64(6)
+    for j in range(pairs):
+        q = np.uint64(j)
+        b = q * u6
+        o = q * u3
+        dst[o] = _combine(kind, src[b], src[b + u3])
+        dst[o + u1] = _combine(kind, src[b + u1], src[b + u4])
+        dst[o + u2] = _combine(kind, src[b + u2], src[b + u5])
+
+
+@nb.njit(**_JIT_FAST)
+def _pool_columns(acc, w, s, out, kind, t1, t2):  # pragma: no cover - compiled
+    """Reduce an interleaved row of per-column accumulators ``acc`` (3 w) over each
+    block's ``s`` columns into ``out`` (3 gw): ``kind`` 0 min, 1 max, 2 sum. For a power
+    of two ``s``, by repeated halving (``t1``, ``t2``: scratch rows, 3 w each); else
+    block by block. The last block may be narrower."""
+    nf = w // s
+    if s > 1 and (s & (s - 1)) == 0 and nf > 0:
+        width = nf * s
+        src = acc
+        flip = 0
+        while width > 2 * nf:
+            dst = t1 if flip == 0 else t2
+            _halve(src, dst, width // 2, kind)
+            src = dst
+            flip ^= 1
+            width //= 2
+        _halve(src, out, nf, kind)
+    else:
+        for gj in range(nf):
+            x0 = gj * s
+            v0, v1, v2 = acc[3 * x0], acc[3 * x0 + 1], acc[3 * x0 + 2]
+            for x in range(x0 + 1, x0 + s):
+                v0 = _combine(kind, v0, acc[3 * x])
+                v1 = _combine(kind, v1, acc[3 * x + 1])
+                v2 = _combine(kind, v2, acc[3 * x + 2])
+            out[3 * gj], out[3 * gj + 1], out[3 * gj + 2] = v0, v1, v2
+    if nf * s < w:
+        x0 = nf * s
+        v0, v1, v2 = acc[3 * x0], acc[3 * x0 + 1], acc[3 * x0 + 2]
+        for x in range(x0 + 1, w):
+            v0 = _combine(kind, v0, acc[3 * x])
+            v1 = _combine(kind, v1, acc[3 * x + 1])
+            v2 = _combine(kind, v2, acc[3 * x + 2])
+        out[3 * nf], out[3 * nf + 1], out[3 * nf + 2] = v0, v1, v2
+
+
 @nb.njit(parallel=True, **_JIT_FAST)
-def channel_extremes(img, h, w, nchunks, lo, hi):  # pragma: no cover - compiled
-    """Per-channel minimum and maximum of an interleaved RGB uint8 frame (``lo``, ``hi``:
-    uint8, 3 each): the limits of Eq. 6.1 in one vectorised read (per-column
-    accumulators over bands of rows, then a reduction by channel), 5x cheaper than the
-    full histogram that only the percentile form needs."""
+def block_stats(img, h, w, s, gh, gw, bmin, bmax, bsum):  # pragma: no cover - compiled
+    """Per block and channel of an interleaved RGB uint8 frame: the minimum and maximum
+    (``bmin``, ``bmax``: uint8, gh*gw*3) and the sum (``bsum``: float32, gh*gw*3, exact
+    for ``s <= 16``), in one read of the frame: per-column accumulators over the block's
+    rows (integer: they vectorise; float32 sums took twice as long), then
+    :func:`_pool_columns` over each block's columns. The statistics of the grid estimate."""
     n3 = w * 3
-    rows = (h + nchunks - 1) // nchunks
-    cmin = np.full((nchunks, n3), 255, np.uint8)
-    cmax = np.zeros((nchunks, n3), np.uint8)
-    for k in nb.prange(nchunks):
-        rmin = cmin[k]
-        rmax = cmax[k]
-        for y in range(k * rows, min(h, (k + 1) * rows)):
+    for gi in nb.prange(gh):
+        y0 = gi * s
+        y1 = min(y0 + s, h)
+        rmin = np.full(n3, 255, np.uint8)
+        rmax = np.zeros(n3, np.uint8)
+        rsum = np.zeros(n3, np.uint16)
+        for y in range(y0, y1):
             ri = img[y * n3 : (y + 1) * n3]
             for i in range(n3):
                 v = ri[i]
                 rmin[i] = min(rmin[i], v)
                 rmax[i] = max(rmax[i], v)
-    for c in range(3):
-        a = np.uint8(255)
-        b = np.uint8(0)
-        for k in range(nchunks):
-            rmin = cmin[k]
-            rmax = cmax[k]
-            for x in range(w):
-                a = min(a, rmin[3 * x + c])
-                b = max(b, rmax[3 * x + c])
-        lo[c] = a
-        hi[c] = b
+                rsum[i] += np.uint16(v)
+        t8a = np.empty(n3, np.uint8)
+        t8b = np.empty(n3, np.uint8)
+        _pool_columns(rmin, w, s, bmin[gi * gw * 3 : (gi + 1) * gw * 3], 0, t8a, t8b)
+        _pool_columns(rmax, w, s, bmax[gi * gw * 3 : (gi + 1) * gw * 3], 1, t8a, t8b)
+        t16a = np.empty(n3, np.uint16)
+        t16b = np.empty(n3, np.uint16)
+        sums = np.empty(gw * 3, np.uint16)
+        _pool_columns(rsum, w, s, sums, 2, t16a, t16b)
+        osum = bsum[gi * gw * 3 : (gi + 1) * gw * 3]
+        for q in range(gw * 3):
+            osum[q] = np.float32(sums[q])
 
 
 @nb.njit(parallel=True, **_JIT_FAST)
-def sharpen_and_pool(src, blur, dst, h, w, s, gh, gw, amount, threshold, sharpen, graymean):  # pragma: no cover
-    """Unsharp combine and luma pooling in one pass.
+def sharpen_and_pool(src, blur, dst, h, w, s, gh, gw, amount, threshold, sharpen, graysum, bmin):  # pragma: no cover
+    """Unsharp combine and pooling onto the grid in one pass.
 
     ``S = clip(rint(P + amount (P - B)))`` where ``|P - B| >= threshold`` else ``P``
-    (written to ``dst``, which may be ``blur``); when ``sharpen`` is False, ``S = P`` and
-    nothing is written. Per block, ``graymean`` gets the mean luma of ``S / 255`` (the
-    subsampled guide of the fast guided filter).
+    (written to ``dst``); when ``sharpen`` is False, ``S = P`` and nothing is written.
+    Per block, ``graysum`` gets the sum of the luma of ``S`` (0..255 scale: pooled, it
+    gives the subsampled guide of the fast guided filter) and ``bmin`` (uint8, gh*gw*3)
+    the minimum of each channel of ``S`` (the min-pooled input of the grid dark channel).
     """
     half = np.float32(0.5)
     lo = np.float32(0.0)
     hi = np.float32(255.0)
     n3 = w * 3
+    u1, u2, u3 = np.uint64(1), np.uint64(2), np.uint64(3)
     for gi in nb.prange(gh):
         y0 = gi * s
         y1 = min(y0 + s, h)
-        # flat loops over the interleaved row (channel sums per column, luma per block
-        # at the end): they vectorise; a per-pixel loop with the luma inside did not
-        # (1080p, 1 thread: 6.5 -> 4.6 ms CPU, identical output)
+        # flat loops over the interleaved row (per-column accumulators), then the
+        # per-block reductions: they vectorise; a per-pixel loop did not
         rowsum = np.zeros(n3, np.float32)
+        rowmin = np.full(n3, 255, np.uint8)
         for y in range(y0, y1):
             rs = src[y * n3 : (y + 1) * n3]
             rbl = blur[y * n3 : (y + 1) * n3]
@@ -179,19 +241,118 @@ def sharpen_and_pool(src, blur, dst, h, w, s, gh, gw, amount, threshold, sharpen
                     # branchless: the gate is 0 or 1 (data-dependent branches mispredict)
                     d = v - np.float32(rbl[i])
                     v = np.float32(np.int32(min(max(v + np.float32(abs(d) >= threshold) * amount * d, lo), hi) + half))
-                    rd[i] = np.uint8(v)
+                    u = np.uint8(v)
+                    rd[i] = u
                     rowsum[i] += v
+                    rowmin[i] = min(rowmin[i], u)
             else:
                 for i in range(n3):
-                    rowsum[i] += np.float32(rs[i])
+                    u = rs[i]
+                    rowsum[i] += np.float32(u)
+                    rowmin[i] = min(rowmin[i], u)
+        t8a = np.empty(n3, np.uint8)
+        t8b = np.empty(n3, np.uint8)
+        _pool_columns(rowmin, w, s, bmin[gi * gw * 3 : (gi + 1) * gw * 3], 0, t8a, t8b)
+        tfa = np.empty(n3, np.float32)
+        tfb = np.empty(n3, np.float32)
+        sums = np.empty(gw * 3, np.float32)
+        _pool_columns(rowsum, w, s, sums, 2, tfa, tfb)
+        og = graysum[gi * gw : (gi + 1) * gw]
         for gj in range(gw):
-            x0 = gj * s
-            x1 = min(x0 + s, w)
-            seg = rowsum[3 * x0 : 3 * x1]
-            acc = np.float32(0.0)
-            for x in range(x1 - x0):
-                acc += _LR * seg[3 * x] + _LG * seg[3 * x + 1] + _LB * seg[3 * x + 2]
-            graymean[gi * gw + gj] = acc / (np.float32((y1 - y0) * (x1 - x0)) * hi)
+            q = np.uint64(gj) * u3
+            og[gj] = _LR * sums[q] + _LG * sums[q + u1] + _LB * sums[q + u2]
+
+
+@nb.njit(**_JIT_FAST)
+def channel_min(img, out):  # pragma: no cover - compiled
+    """``out[q] = min_c img[3q + c]`` (uint8): the dark channel's per-pixel minimum."""
+    u1, u2, u3 = np.uint64(1), np.uint64(2), np.uint64(3)
+    for j in range(out.shape[0]):
+        q = np.uint64(j) * u3
+        out[j] = min(img[q], min(img[q + u1], img[q + u2]))
+
+
+@nb.njit(**_JIT_FAST)
+def interleaved_extremes(bmin, bmax, lo, hi):  # pragma: no cover - compiled
+    """Per channel, ``lo`` the minimum of ``bmin`` and ``hi`` the maximum of ``bmax``
+    (interleaved uint8 arrays of 3 channels)."""
+    a0, a1, a2 = np.uint8(255), np.uint8(255), np.uint8(255)
+    b0, b1, b2 = np.uint8(0), np.uint8(0), np.uint8(0)
+    u1, u2, u3 = np.uint64(1), np.uint64(2), np.uint64(3)
+    for j in range(bmin.shape[0] // 3):
+        q = np.uint64(j) * u3
+        a0, a1, a2 = min(a0, bmin[q]), min(a1, bmin[q + u1]), min(a2, bmin[q + u2])
+        b0, b1, b2 = max(b0, bmax[q]), max(b1, bmax[q + u1]), max(b2, bmax[q + u2])
+    lo[0], lo[1], lo[2] = a0, a1, a2
+    hi[0], hi[1], hi[2] = b0, b1, b2
+
+
+@nb.njit(**_JIT)
+def top_mean_blocks(dark, sums, counts, n, out):  # pragma: no cover - compiled
+    """``out`` (3,) float64: the mean over the ``n`` cells with the largest uint8 ``dark``
+    of the cell means ``sums[3q + c] / counts[q]``; the cells tied at the threshold count
+    with equal weight (the expectation over every choice among them)."""
+    hist = np.zeros(256, np.int64)
+    for q in range(dark.shape[0]):
+        hist[dark[q]] += 1
+    above = 0
+    thr = 255
+    while thr > 0 and above + hist[thr] < n:
+        above += hist[thr]
+        thr -= 1
+    acc = np.zeros(6)
+    for q in range(dark.shape[0]):
+        d = dark[q]
+        if d >= thr:
+            off = 0 if d > thr else 3
+            inv = 1.0 / counts[q]
+            acc[off] += sums[3 * q] * inv
+            acc[off + 1] += sums[3 * q + 1] * inv
+            acc[off + 2] += sums[3 * q + 2] * inv
+    take = (n - above) / hist[thr]
+    for c in range(3):
+        out[c] = (acc[c] + acc[3 + c] * take) / n
+
+
+@nb.njit(**_JIT_FAST)
+def sum_pool(x, gwd, c, f, gh, gw, out):  # pragma: no cover - compiled
+    """Sums over ``f x f`` cells of a fine (ghd, gwd, c) grid ``x`` (flat) onto the coarse
+    (gh, gw, c) grid ``out`` (flat, zeroed here); the far cells clipped. Unsigned index
+    arithmetic, so that the inner loops vectorise."""
+    ghd = x.shape[0] // (gwd * c)
+    out[:] = 0
+    uc = np.uint64(c)
+    uf = np.uint64(f)
+    nfull = gwd // f  # coarse cells with all f columns
+    tmp = np.empty(nfull * c, np.float32)
+    u1, u2 = np.uint64(1), np.uint64(2)
+    for i in range(ghd):
+        ci = i // f
+        o = out[ci * gw * c : (ci + 1) * gw * c]
+        r = x[i * gwd * c : (i + 1) * gwd * c]
+        if f == 2 and c == 3:  # the common case, in loops that vectorise
+            _halve(r, tmp, nfull, 2)
+            for q in range(nfull * 3):
+                o[q] += tmp[q]
+            nfull_done = nfull
+        elif f == 2 and c == 1:
+            for j in range(nfull):
+                uj = np.uint64(j)
+                o[uj] += r[uj * u2] + r[uj * u2 + u1]
+            nfull_done = nfull
+        else:
+            nfull_done = 0
+        for j in range(nfull_done, nfull):
+            uj = np.uint64(j)
+            for k in range(f):
+                src = (uj * uf + np.uint64(k)) * uc
+                dst = uj * uc
+                for ch in range(c):
+                    o[dst + np.uint64(ch)] += r[src + np.uint64(ch)]
+        for jj in range(nfull * f, gwd):
+            for ch in range(c):
+                o[nfull * c + ch] += r[jj * c + ch]
+
 
 @nb.njit(**_JIT_FAST)
 def gf_stack(guide, src, out):  # pragma: no cover - compiled
@@ -417,151 +578,6 @@ def colour_matrix_u8(src, out, h, w, mat, dec8, enc):  # pragma: no cover - comp
             ro[3 * x + 1] = enc[np.uint64(o1 * ne + half)]
             ro[3 * x + 2] = enc[np.uint64(o2 * ne + half)]
 
-
-@nb.njit(parallel=True, **_JIT)
-def top_mean_colour(dark, img, lut, n):  # pragma: no cover - compiled
-    """Mean stretched colour ``P = lut[I]`` of the ``n`` pixels with the largest uint8
-    ``dark``; pixels tied at the threshold level count with equal weight."""
-    size = dark.shape[0]
-    nchunks = 16
-    step = (size + nchunks - 1) // nchunks
-    hists = np.zeros((nchunks, 256), np.int64)
-    for k in nb.prange(nchunks):
-        hk = hists[k]
-        d = dark[k * step : min(size, (k + 1) * step)]
-        for q in range(d.shape[0]):
-            hk[d[q]] += 1
-    hist = hists.sum(axis=0)
-    above = 0
-    thr = 255
-    while thr > 0 and above + hist[thr] < n:
-        above += hist[thr]
-        thr -= 1
-    l0 = lut[0:256]
-    l1 = lut[256:512]
-    l2 = lut[512:768]
-    part = np.zeros((nchunks, 6), np.float64)
-    for k in nb.prange(nchunks):
-        start = k * step
-        d = dark[start : min(size, (k + 1) * step)]
-        im = img[start * 3 : min(size, (k + 1) * step) * 3]
-        pk = part[k]
-        for q in range(d.shape[0]):
-            dv = d[q]
-            if dv >= thr:
-                off = 0 if dv > thr else 3
-                pk[off] += l0[im[3 * q]]
-                pk[off + 1] += l1[im[3 * q + 1]]
-                pk[off + 2] += l2[im[3 * q + 2]]
-    tot = part.sum(axis=0)
-    out = np.empty(3, np.float64)
-    take = n - above
-    for c in range(3):
-        out[c] = (tot[c] + tot[3 + c] * take / hist[thr]) / n / 255.0
-    return out
-
-
-@nb.njit(**_JIT)
-def top_mean_colour_blocks(dark, img, lut, n, bmax, h, w, s, gh, gw):  # pragma: no cover - compiled
-    """:func:`top_mean_colour`, exactly, reading only the blocks that can hold the ``n``
-    largest values of ``dark``: with ``v`` the largest level that at least ``n`` block
-    maxima ``bmax`` reach, at least ``n`` pixels reach ``v`` (each such block holds one),
-    so the threshold is >= ``v`` and every pixel at or above it lies in a block whose
-    maximum is >= ``v``. At 1080p that is ~2 % of the frame instead of all of it."""
-    bh = np.zeros(256, np.int64)
-    for q in range(bmax.shape[0]):
-        bh[bmax[q]] += 1
-    acc = 0
-    v = 255
-    while v > 0 and acc + bh[v] < n:
-        acc += bh[v]
-        v -= 1
-    hist = np.zeros(256, np.int64)
-    for gi in range(gh):
-        y0 = gi * s
-        y1 = min(y0 + s, h)
-        bm = bmax[gi * gw : (gi + 1) * gw]
-        for gj in range(gw):
-            if bm[gj] >= v:
-                x0 = gj * s
-                x1 = min(x0 + s, w)
-                for y in range(y0, y1):
-                    rd = dark[y * w + x0 : y * w + x1]
-                    for x in range(x1 - x0):
-                        hist[rd[x]] += 1
-    above = 0
-    thr = 255
-    while thr > 0 and above + hist[thr] < n:
-        above += hist[thr]
-        thr -= 1
-    l0 = lut[0:256]
-    l1 = lut[256:512]
-    l2 = lut[512:768]
-    tot = np.zeros(6, np.float64)
-    for gi in range(gh):
-        y0 = gi * s
-        y1 = min(y0 + s, h)
-        bm = bmax[gi * gw : (gi + 1) * gw]
-        for gj in range(gw):
-            if bm[gj] >= thr:
-                x0 = gj * s
-                x1 = min(x0 + s, w)
-                for y in range(y0, y1):
-                    rd = dark[y * w + x0 : y * w + x1]
-                    ri = img[(y * w + x0) * 3 : (y * w + x1) * 3]
-                    for x in range(x1 - x0):
-                        dv = rd[x]
-                        if dv >= thr:
-                            off = 0 if dv > thr else 3
-                            tot[off] += l0[ri[3 * x]]
-                            tot[off + 1] += l1[ri[3 * x + 1]]
-                            tot[off + 2] += l2[ri[3 * x + 2]]
-    out = np.empty(3, np.float64)
-    take = n - above
-    for c in range(3):
-        out[c] = (tot[c] + tot[3 + c] * take / hist[thr]) / n / 255.0
-    return out
-
-
-@nb.njit(parallel=True, **_JIT)
-def eroded_min_and_pool(eroded, img, h, w, s, gh, gw, dark, sums, bmax):  # pragma: no cover - compiled
-    """``dark`` (uint8, full resolution) = ``min_c E_c`` of the per-channel erosion ``E``
-    (the dark channel, since erosion commutes with the channel minimum), ``sums``
-    (gh*gw*3, float32) the block sums of ``img`` and ``bmax`` (gh*gw, uint8) the block
-    maxima of ``dark`` (for :func:`top_mean_colour_blocks`)."""
-    for gi in nb.prange(gh):
-        y0 = gi * s
-        y1 = min(y0 + s, h)
-        rowsum = np.zeros(w * 3, np.float32)
-        rowmax = np.zeros(w, np.uint8)
-        for y in range(y0, y1):
-            re = eroded[y * w * 3 : (y + 1) * w * 3]
-            ri = img[y * w * 3 : (y + 1) * w * 3]
-            rd = dark[y * w : (y + 1) * w]
-            for x in range(w):
-                d = min(re[3 * x], min(re[3 * x + 1], re[3 * x + 2]))
-                rd[x] = d
-                rowmax[x] = max(rowmax[x], d)
-                rowsum[3 * x] += np.float32(ri[3 * x])
-                rowsum[3 * x + 1] += np.float32(ri[3 * x + 1])
-                rowsum[3 * x + 2] += np.float32(ri[3 * x + 2])
-        for gj in range(gw):
-            x0 = gj * s
-            x1 = min(x0 + s, w)
-            c0 = np.float32(0.0)
-            c1 = np.float32(0.0)
-            c2 = np.float32(0.0)
-            m = np.uint8(0)
-            for x in range(x0, x1):
-                c0 += rowsum[3 * x]
-                c1 += rowsum[3 * x + 1]
-                c2 += rowsum[3 * x + 2]
-                m = max(m, rowmax[x])
-            k = (gi * gw + gj) * 3
-            sums[k] = c0
-            sums[k + 1] = c1
-            sums[k + 2] = c2
-            bmax[gi * gw + gj] = m
 
 @nb.njit(parallel=True, **_JIT_FAST)
 def block_mean_norm_min(eroded, inv_a, h, w, s, gh, gw, out):  # pragma: no cover - compiled
