@@ -29,6 +29,8 @@ time with dynamic_reconfigure (``rosrun rqt_reconfigure rqt_reconfigure``, or
 
 from __future__ import annotations
 
+import io
+import struct
 import sys
 import threading
 import types
@@ -46,6 +48,8 @@ BUFF_SIZE = 2**24
 #: Node-only parameters that are not part of the enhancement (read at start).
 REPUBLISH_CAMERA_INFO = "republish_camera_info"
 _WARN_PERIOD_S = 5.0
+#: The little-endian uint32 length before an array on the ROS 1 wire.
+_LENGTH = struct.Struct("<I")
 
 
 def reconfigure_type(specs: Sequence[Param], values: dict | None = None) -> types.SimpleNamespace:
@@ -99,15 +103,41 @@ def reconfigure_type(specs: Sequence[Param], values: dict | None = None) -> type
     )
 
 
-def keep_header(msg_class: type) -> type:
+def keep_header(msg_class: type, *, buffer_data: bool = False) -> type:
     """The message class, marked so rospy's publisher leaves ``header.seq`` alone.
 
     rospy overwrites ``header.seq`` of every message it publishes with the publisher's
     own counter (``rospy.msg.serialize_message``) for classes whose ``_has_header`` is
     true. The subclass has the same type name, md5sum and wire format, so subscribers
     see ``sensor_msgs/Image`` as usual, with the input's header copied unchanged.
+
+    With ``buffer_data`` (for ``Image`` and ``CompressedImage``, whose last field is
+    ``uint8[] data``), ``data`` may also be any C-contiguous buffer (a numpy array) and
+    is written into rospy's buffer straight from it: genpy's own ``serialize`` takes
+    only ``bytes`` and copies them once more through ``struct.pack``, so a 1080p frame
+    cost two extra 6 MB copies (``tobytes`` and the pack) on the way out.
     """
-    return type(msg_class.__name__, (msg_class,), {"_has_header": False})
+    attrs: dict[str, Any] = {"_has_header": False}  # no __slots__ here: genpy reads them for fields
+    if buffer_data:
+        parent_serialize = msg_class.serialize
+
+        def serialize(self: Any, buff: Any) -> None:
+            data = self.data
+            if isinstance(data, (bytes, list, tuple)):  # what genpy handles itself
+                parent_serialize(self, buff)
+                return
+            view = memoryview(data).cast("B")
+            self.data = b""
+            try:
+                parent_serialize(self, buff)  # every field, ending with the empty data's length
+            finally:
+                self.data = data
+            buff.seek(-4, io.SEEK_CUR)
+            buff.write(_LENGTH.pack(view.nbytes))
+            buff.write(view)
+
+        attrs["serialize"] = serialize
+    return type(msg_class.__name__, (msg_class,), attrs)
 
 
 class Ros1Node:
@@ -119,7 +149,9 @@ class Ros1Node:
 
         self.rospy = rospy
         self._Image, self._CameraInfo = Image, CameraInfo  # inputs
-        self._ImageOut, self._CompressedOut, self._CameraInfoOut = (keep_header(c) for c in (Image, CompressedImage, CameraInfo))
+        self._ImageOut = keep_header(Image, buffer_data=True)
+        self._CompressedOut = keep_header(CompressedImage, buffer_data=True)
+        self._CameraInfoOut = keep_header(CameraInfo)
         self._DiagnosticArray = DiagnosticArray
         private = rospy.get_param("~", {})
         self.core = EnhancerCore(private)  # invalid start values raise: fail at load time
@@ -194,11 +226,11 @@ class Ros1Node:
     def _enhance_and_publish(self, msg: Any) -> None:
         out, rgb = self.core.process_image(msg, msg.header.stamp.to_sec())
         img = self._ImageOut(header=msg.header, height=out.height, width=out.width, encoding=out.encoding,
-                             is_bigendian=out.is_bigendian, step=out.step, data=out.data.tobytes())
+                             is_bigendian=out.is_bigendian, step=out.step, data=out.data)
         self.pub.publish(img)
         if self.core.values["publish_compressed"] and self.pub_c.get_num_connections() > 0:
             fmt, data = self.core.compress(rgb)
-            self.pub_c.publish(self._CompressedOut(header=msg.header, format=fmt, data=data.tobytes()))
+            self.pub_c.publish(self._CompressedOut(header=msg.header, format=fmt, data=data))
 
     def _warn_throttled(self, text: str) -> None:
         ok, suppressed = self._warn.ready()
