@@ -52,7 +52,7 @@ import cv2
 import numba
 import numpy as np
 
-from ..ops._clearwater_kernels import channel_means, render_kernel
+from ..ops._clearwater_kernels import channel_means, compensated_planes, halve_u8_to_f32, render_kernel
 from ..ops.channel_compensation import compensate_channels, compensation_gains
 from ..ops.histogram_stretch import saturation_limits
 from ..ops.lamp_compensation import GRID_COLS, GRID_ROWS, gain_grid, illumination_grid, nonuniformity_weight, upsample_grid
@@ -93,34 +93,53 @@ def _small(image: np.ndarray, stats_size: int) -> np.ndarray:
     scale 1/2 averages each 2x2 block; an odd last row or column is dropped first).
     In float64 this equals an ``f x f`` area average exactly; on uint8 each halving
     rounds once, in the first halving (the rest run in float32), at a third of the cost of
-    ``cv2.resize(..., INTER_AREA)`` (1.5 ms against 3.8 ms of CPU for 1080p).
+    ``cv2.resize(..., INTER_AREA)`` (1.5 ms against 3.8 ms of CPU for 1080p). The second
+    halving of an RGB uint8 frame reads the rounded uint8 half directly (one compiled
+    pass, the same float32 values as converting it first and halving with OpenCV).
     """
     x = image
-    while max(x.shape[0], x.shape[1]) > stats_size and min(x.shape[0], x.shape[1]) >= 2:
+    while _halves(x, stats_size):
         h, w = x.shape[0] // 2, x.shape[1] // 2
         x = cv2.resize(x[: 2 * h, : 2 * w], (w, h), interpolation=cv2.INTER_LINEAR)
         if x.dtype == np.uint8:  # round once only: the later, smaller halvings in float
-            x = x.astype(np.float32)
+            rgb = x.ndim == 3 and x.shape[2] == 3
+            x = _halve_to_float32(x) if rgb and _halves(x, stats_size) else x.astype(np.float32)
     return x
 
 
-def _channel_means(x: np.ndarray) -> np.ndarray:
-    """``x.mean(axis=(0, 1))``, the same to the bit; compiled for the usual contiguous float64 frame."""
-    if x.dtype == np.float64 and x.ndim == 3 and x.flags.c_contiguous and x.shape[0] * x.shape[1] > 0:
-        return channel_means(x)
-    return x.mean(axis=(0, 1))
+def _halves(x: np.ndarray, stats_size: int) -> bool:
+    return max(x.shape[0], x.shape[1]) > stats_size and min(x.shape[0], x.shape[1]) >= 2
 
 
-def _stats_from_small(small: np.ndarray, *, red: float, blue: float, low_percent: float, high_percent: float, lamp: float) -> dict[str, np.ndarray]:
-    """All global statistics from a small float64 RGB frame in 0..1."""
+def _halve_to_float32(x: np.ndarray) -> np.ndarray:
+    """``cv2.resize(x.astype(np.float32))`` at scale 1/2 for uint8 RGB ``x``, to the bit, in one pass."""
+    hh, ww = x.shape[0], x.shape[1]
+    h, w = hh // 2, ww // 2
+    out = np.empty((h, w, 3), np.float32)
+    halve_u8_to_f32(np.ascontiguousarray(x).reshape(hh, ww * 3), out.reshape(h, w * 3))
+    return out
+
+
+def _stats_from_small(small: np.ndarray, *, red: float, blue: float, low_percent: float, high_percent: float, lamp: float, plain: bool = False) -> dict[str, np.ndarray]:
+    """All global statistics from a small float64 RGB frame in 0..1.
+
+    The fast path (``plain=False``, the estimate of a C-contiguous frame) takes the
+    channel means and the compensated channels from compiled kernels that give numpy's
+    values to the bit (:mod:`clearwater.ops._clearwater_kernels`); ``plain`` (the
+    reference) uses numpy and the operations themselves.
+    """
     if low_percent + high_percent >= 100.0:
         raise ValueError(f"low_percent + high_percent must be below 100, got {low_percent!r} + {high_percent!r}")
     illum = illumination_grid(small)
     strength = lamp * nonuniformity_weight(illum)
     gain = gain_grid(illum, strength=strength)
     lit = np.minimum(small * upsample_grid(gain, small.shape[:2])[..., None], 1.0) if strength > 0 else small
-    comp = compensation_gains(_channel_means(lit), red=red, blue=blue)
-    compensated = compensate_channels(lit, gains=comp)
+    fast = not plain and lit.dtype == np.float64 and lit.ndim == 3 and lit.shape[2] == 3 and lit.flags.c_contiguous
+    comp = compensation_gains(channel_means(lit) if fast else lit.mean(axis=(0, 1)), red=red, blue=blue)
+    if fast:  # channel planes: (H, W, 3) views whose channels are contiguous for the order statistics
+        compensated = np.moveaxis(compensated_planes(lit, comp).reshape(3, *lit.shape[:2]), 0, -1)
+    else:
+        compensated = compensate_channels(lit, gains=comp)
     low, high = saturation_limits(compensated, low_percent=low_percent, high_percent=high_percent)
     return {"lamp_gain": gain, "compensation": comp, "low": low, "high": high}
 
@@ -213,7 +232,7 @@ def _render_bands(src: np.ndarray, out: np.ndarray, gain: np.ndarray, use_gain: 
 def _reference(image: np.ndarray, *, red: float = 1.2, blue: float = 0.2, low_percent: float = 0.5, high_percent: float = 0.16, midtone: float = -0.075, contrast: float = 0.1, saturation: float = 0.71, mix: float = 0.1, lamp: float = 0.25, stats_size: int = 256) -> np.ndarray:
     """The same computation, plainly, in float64 on a 0..1 RGB image."""
     x = np.asarray(image, dtype=np.float64)
-    s = _stats_from_small(_small(x, stats_size), red=red, blue=blue, low_percent=low_percent, high_percent=high_percent, lamp=lamp)
+    s = _stats_from_small(_small(x, stats_size), red=red, blue=blue, low_percent=low_percent, high_percent=high_percent, lamp=lamp, plain=True)
     gain = upsample_grid(s["lamp_gain"], x.shape[:2])[..., None]
     lit = np.minimum(x * gain, 1.0)
     compensated = compensate_channels(lit, gains=s["compensation"])

@@ -1,9 +1,14 @@
-"""The ``clearwater`` render split over bands of rows gives the frame rendered whole."""
+"""The ``clearwater`` fast path's speed-ups change nothing: the same bits as the plain way.
+
+The estimate against the plain numpy/OpenCV computation it replaced, the render split
+over bands of rows against the frame rendered whole.
+"""
 
 from __future__ import annotations
 
 import importlib
 
+import cv2
 import numpy as np
 import pytest
 
@@ -59,3 +64,26 @@ def test_render_is_the_same_for_any_number_of_threads(monkeypatch, threads):
     monkeypatch.setattr(cw.numba, "get_num_threads", lambda: threads)
     np.testing.assert_array_equal(METHOD.render(frame, stats, **params), single)
     assert not np.array_equal(single, frame)  # the render did change the frame
+
+
+def _small_plain(x: np.ndarray, stats_size: int) -> np.ndarray:
+    """The small copy as OpenCV halvings, converting to float32 after the first (the oracle)."""
+    while max(x.shape[0], x.shape[1]) > stats_size and min(x.shape[0], x.shape[1]) >= 2:
+        h, w = x.shape[0] // 2, x.shape[1] // 2
+        x = cv2.resize(x[: 2 * h, : 2 * w], (w, h), interpolation=cv2.INTER_LINEAR)
+        if x.dtype == np.uint8:
+            x = x.astype(np.float32)
+    return x
+
+
+@pytest.mark.parametrize("params", [{}, {"lamp": 1.0}, {"stats_size": 64}, {"stats_size": 600}, {"red": 2.5, "blue": 1.0}])
+def test_estimate_equals_the_plain_numpy_and_opencv_computation_bitwise(params):
+    frame = _lamp_frame(541, 963)
+    p = METHOD.resolve(params)
+    fast = METHOD.estimate(frame, **p)
+    small = _small_plain(frame, p["stats_size"]).astype(np.float64) * (1.0 / 255.0)
+    plain = cw._stats_from_small(small, red=p["red"], blue=p["blue"], low_percent=p["low_percent"],
+                                 high_percent=p["high_percent"], lamp=p["lamp"], plain=True)
+    assert fast.keys() == plain.keys()
+    for key in plain:
+        np.testing.assert_array_equal(fast[key], plain[key], err_msg=key)
