@@ -7,7 +7,7 @@ import io
 import numpy as np
 import pytest
 
-from clearwater.ros.ros1_node import keep_header
+from clearwater.ros.ros1_node import keep_header, view_image_data
 
 
 @pytest.fixture(scope="module")
@@ -69,3 +69,33 @@ def test_keep_header_leaves_seq_and_type_alone(msgs):
     assert Out._type == Image._type and Out._md5sum == Image._md5sum
     assert Image._has_header and not Out._has_header
     assert Out.__slots__ == Image.__slots__  # genpy's field list (repr, ==) is the parent's
+
+
+@pytest.mark.parametrize("frame_id", ["", "camera", "k\u00e4mera_optical_frame"])
+def test_view_image_data_deserialises_the_fields_genpy_does_with_data_a_view(msgs, frame_id):
+    Image, _ = msgs
+    data = np.random.default_rng(1).integers(0, 256, 45, dtype=np.uint8).tobytes()
+    msg = _image(keep_header(Image), data)
+    msg.header.frame_id = frame_id
+    wire = _wire(msg)[4:]  # without rospy's length prefix, as deserialize gets it
+    stock = Image().deserialize(wire)
+    view = view_image_data(Image)().deserialize(wire)
+    assert isinstance(view.data, memoryview) and view.data.obj is wire  # no copy of the pixels
+    assert bytes(view.data) == stock.data == data
+    for field in ("header", "height", "width", "encoding", "is_bigendian", "step"):
+        assert getattr(view, field) == getattr(stock, field), field
+    assert view_image_data(Image)._md5sum == Image._md5sum
+
+
+def test_view_image_data_on_a_truncated_buffer_behaves_as_genpy(msgs):
+    import genpy
+
+    Image, _ = msgs
+    wire = _wire(_image(keep_header(Image), bytes(45)))[4:]
+    for cut in (3, 14, 30):
+        with pytest.raises(genpy.DeserializationError):
+            Image().deserialize(wire[:cut])
+        with pytest.raises(genpy.DeserializationError):
+            view_image_data(Image)().deserialize(wire[:cut])
+    short = wire[:-10]  # the pixels cut short: both give the data there is
+    assert bytes(view_image_data(Image)().deserialize(short).data) == Image().deserialize(short).data

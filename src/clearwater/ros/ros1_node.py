@@ -41,7 +41,7 @@ from ._malloc import keep_large_buffers
 from ._rospy import import_rospy
 from .node_logic import Diagnostics, EnhancerCore, FrameWorker, Throttle
 
-__all__ = ["main", "Ros1Node", "reconfigure_type"]
+__all__ = ["main", "Ros1Node", "reconfigure_type", "keep_header", "view_image_data"]
 
 #: rospy's per-connection receive buffer: large enough for a 1080p frame, see ROS.md.
 BUFF_SIZE = 2**24
@@ -140,6 +140,34 @@ def keep_header(msg_class: type, *, buffer_data: bool = False) -> type:
     return type(msg_class.__name__, (msg_class,), attrs)
 
 
+def view_image_data(msg_class: type) -> type:
+    """``sensor_msgs/Image`` whose deserialised ``data`` is a view into the received bytes.
+
+    genpy's ``deserialize`` copies the pixels out of the message buffer
+    (``self.data = str[start:end]``: 6 MB a 1080p frame, in rospy's receive thread
+    before the callback). This subclass lets genpy parse every field from the short
+    part before the pixels (with an empty ``data``), then points ``data`` at the pixels
+    with a ``memoryview``: :func:`clearwater.ros.image_conv.decode_image` reads any buffer. Same
+    type name and md5sum, so it subscribes like the parent class.
+    """
+    parent_deserialize = msg_class.deserialize
+
+    def deserialize(self: Any, buf: Any) -> Any:
+        view = memoryview(buf)
+        try:
+            (n_frame,) = _LENGTH.unpack_from(view, 12)  # after header.seq, stamp.secs, stamp.nsecs
+            (n_enc,) = _LENGTH.unpack_from(view, 16 + n_frame + 8)  # after frame_id, height, width
+            at = 16 + n_frame + 8 + 4 + n_enc + 5  # after encoding, is_bigendian, step: data's length
+            (n_data,) = _LENGTH.unpack_from(view, at)
+        except struct.error:  # too short to hold the fields: genpy reports it as it always does
+            return parent_deserialize(self, buf)
+        parent_deserialize(self, bytes(view[:at]) + _LENGTH.pack(0))
+        self.data = view[at + 4 : at + 4 + n_data]
+        return self
+
+    return type(msg_class.__name__, (msg_class,), {"deserialize": deserialize})
+
+
 class Ros1Node:
     """The rospy side of the node: topics, parameters, worker thread, diagnostics."""
 
@@ -148,7 +176,7 @@ class Ros1Node:
         from sensor_msgs.msg import CameraInfo, CompressedImage, Image
 
         self.rospy = rospy
-        self._Image, self._CameraInfo = Image, CameraInfo  # inputs
+        self._Image, self._CameraInfo = view_image_data(Image), CameraInfo  # inputs
         self._ImageOut = keep_header(Image, buffer_data=True)
         self._CompressedOut = keep_header(CompressedImage, buffer_data=True)
         self._CameraInfoOut = keep_header(CameraInfo)
