@@ -144,6 +144,10 @@ def grid_patch(patch: int, s: int) -> int:
     return best
 
 
+#: The grid of the white estimate, in render grids (see :func:`_grid_estimate`).
+WHITE_GRID = 2
+
+
 def dark_grid_factor(s: int) -> int:
     """The finer grid of the dark channel inside the guided-filter grid ``s``: ``s / 2``
     for even ``s``, else 1 (full resolution). The dark channel is MIN-pooled onto it,
@@ -313,10 +317,17 @@ def _grid_estimate(frame: np.ndarray, p: dict, *, stretch: bool, want_white: boo
     atm = np.maximum(np.clip(mean_i * gain + offset / 255.0, 0.0, 1.0), MIN_LIGHT)  # P's, 0..1
     stats["atmospheric"] = atm
     if want_white:
-        pmean = np.clip(_sum_pool(psum, f, gh, gw) / _block_counts(h, w, s) * g32 + o32, 0.0, 1.0).astype(np.float32)
-        t = _grid_transmission(pmin, atm, kd, f, gh, gw, p["omega"])
-        gray = (pmean @ LUMA.astype(np.float32)).astype(np.float32)
-        a, b = _grid_guided_coefficients(gray, t, max(1, round(p["radius"] / s)), p["eps"])
+        # the white is one mean over the frame: a grid WHITE_GRID times coarser than the
+        # render's serves it (a quarter of the cells for the guided filter)
+        sw = s * WHITE_GRID
+        fw = sw // s_d
+        gh, gw = _grid_geometry(h, w, sw)
+        pmean = np.empty((gh, gw, 3), np.float32)
+        gray = np.empty((gh, gw), np.float32)
+        _fused.grid_means(np.ascontiguousarray(_sum_pool(psum, fw, gh, gw)).reshape(-1), _block_counts(h, w, sw).reshape(-1),
+                          g32, o32, pmean.reshape(-1), gray.reshape(-1))
+        t = _grid_transmission(pmin, atm, kd, fw, gh, gw, p["omega"])
+        a, b = _grid_guided_coefficients(gray, t, max(1, round(p["radius"] / sw)), p["eps"])
         j = np.empty((gh * gw, 3), np.float32)
         means = np.empty(3)
         _fused.grid_recover(

@@ -229,7 +229,7 @@ def sharpen_and_pool(src, blur, dst, h, w, s, gh, gw, amount, threshold, sharpen
         y1 = min(y0 + s, h)
         # flat loops over the interleaved row (per-column accumulators), then the
         # per-block reductions: they vectorise; a per-pixel loop did not
-        rowsum = np.zeros(n3, np.float32)
+        rowsum = np.zeros(n3, np.uint16)  # integer sums of uint8: they vectorise twice as wide
         rowmin = np.full(n3, 255, np.uint8)
         for y in range(y0, y1):
             rs = src[y * n3 : (y + 1) * n3]
@@ -243,24 +243,24 @@ def sharpen_and_pool(src, blur, dst, h, w, s, gh, gw, amount, threshold, sharpen
                     v = np.float32(np.int32(min(max(v + np.float32(abs(d) >= threshold) * amount * d, lo), hi) + half))
                     u = np.uint8(v)
                     rd[i] = u
-                    rowsum[i] += v
+                    rowsum[i] += np.uint16(u)
                     rowmin[i] = min(rowmin[i], u)
             else:
                 for i in range(n3):
                     u = rs[i]
-                    rowsum[i] += np.float32(u)
+                    rowsum[i] += np.uint16(u)
                     rowmin[i] = min(rowmin[i], u)
         t8a = np.empty(n3, np.uint8)
         t8b = np.empty(n3, np.uint8)
         _pool_columns(rowmin, w, s, bmin[gi * gw * 3 : (gi + 1) * gw * 3], 0, t8a, t8b)
-        tfa = np.empty(n3, np.float32)
-        tfb = np.empty(n3, np.float32)
-        sums = np.empty(gw * 3, np.float32)
-        _pool_columns(rowsum, w, s, sums, 2, tfa, tfb)
+        t16a = np.empty(n3, np.uint16)
+        t16b = np.empty(n3, np.uint16)
+        sums = np.empty(gw * 3, np.uint16)  # at most s * s * 255: exact for s <= 16
+        _pool_columns(rowsum, w, s, sums, 2, t16a, t16b)
         og = graysum[gi * gw : (gi + 1) * gw]
         for gj in range(gw):
             q = np.uint64(gj) * u3
-            og[gj] = _LR * sums[q] + _LG * sums[q + u1] + _LB * sums[q + u2]
+            og[gj] = _LR * np.float32(sums[q]) + _LG * np.float32(sums[q + u1]) + _LB * np.float32(sums[q + u2])
 
 
 @nb.njit(**_JIT_FAST)
@@ -355,6 +355,26 @@ def sum_pool(x, gwd, c, f, gh, gw, out):  # pragma: no cover - compiled
 
 
 @nb.njit(**_JIT_FAST)
+def grid_means(sums, counts, gain, offset, pmean, gray):  # pragma: no cover - compiled
+    """Block means of the stretched frame from block sums of the frame:
+    ``pmean[3q + c] = clip(gain_c sums[3q + c] / counts[q] + offset_c, 0, 1)`` and
+    ``gray[q]`` their luma (float32)."""
+    zero = np.float32(0.0)
+    one = np.float32(1.0)
+    g0, g1, g2 = gain[0], gain[1], gain[2]
+    o0, o1, o2 = offset[0], offset[1], offset[2]
+    for q in range(counts.shape[0]):
+        inv = one / counts[q]
+        m0 = min(max(sums[3 * q] * inv * g0 + o0, zero), one)
+        m1 = min(max(sums[3 * q + 1] * inv * g1 + o1, zero), one)
+        m2 = min(max(sums[3 * q + 2] * inv * g2 + o2, zero), one)
+        pmean[3 * q] = m0
+        pmean[3 * q + 1] = m1
+        pmean[3 * q + 2] = m2
+        gray[q] = _LR * m0 + _LG * m1 + _LB * m2
+
+
+@nb.njit(**_JIT_FAST)
 def gf_stack(guide, src, out):  # pragma: no cover - compiled
     """``out`` (n, 4) float32 = ``(I, p, I*I, I*p)`` per element of the flat ``guide`` I
     and ``src`` p: the four inputs of the guided filter's box means as one 4-channel
@@ -412,9 +432,12 @@ def _decode(v, knee, islope, c0, c1, c2, c3, c4, c5, c6):  # pragma: no cover - 
 
 @nb.njit(inline="always", **_JIT_FAST)
 def _encode(x, knee, slope, c0, c1, c2, c3, c4, c5, c6):  # pragma: no cover - compiled
+    # both segments, then a blend by a 0/1 mask: with a conditional expression the loop
+    # did not vectorise (1080p: 11.7 -> 3.3 ms for the encode alone)
     q = np.sqrt(np.sqrt(x))
-    p = c0 + q * (c1 + q * (c2 + q * (c3 + q * (c4 + q * (c5 + q * c6)))))
-    return x * slope if x <= knee else min(p, np.float32(1.0))
+    p = min(c0 + q * (c1 + q * (c2 + q * (c3 + q * (c4 + q * (c5 + q * c6))))), np.float32(1.0))
+    lin = x * slope
+    return lin + np.float32(x > knee) * (p - lin)
 
 
 @nb.njit(**_JIT_FAST)
