@@ -5,6 +5,8 @@
    time. First through a node that only copies the message (the floor: rospy
    transport twice), then through ``clearwater-ros1`` with each method. The node's
    added time is the difference of the medians (target <= 15 ms for a cheap method).
+   Beside it, each node process's CPU time per frame (``/proc``, Linux), which a
+   shared machine disturbs less than the wall-clock figures.
 2. ``process_bag`` (the work of ``clearwater bag``) on a ROS 1 bag of 1280x720 bgr8
    Image messages: frames per second end to end (read, decode, enhance, encode, write;
    target >= 25).
@@ -87,6 +89,16 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
+def _cpu_seconds(pid: int) -> float | None:
+    """User + system CPU time of a process so far (Linux ``/proc``; None elsewhere)."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+    except OSError:
+        return None
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")  # utime, stime
+
+
 def _stop(proc: subprocess.Popen) -> None:
     if proc.poll() is None:
         os.kill(proc.pid, signal.SIGINT)
@@ -129,7 +141,7 @@ def bench_node(frames: int, methods: list[str], rounds: int = 2) -> None:
             arrived.append(time.perf_counter())
             got.set()
 
-        def run(label: str, cmd: list[str]) -> float | None:
+        def run(label: str, cmd: list[str]) -> tuple[float, float | None] | None:
             proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
             procs.append(proc)
             pub = rospy.Publisher("/bench/image_raw", Image, queue_size=1)
@@ -139,7 +151,10 @@ def bench_node(frames: int, methods: list[str], rounds: int = 2) -> None:
                 time.sleep(0.05)
             time.sleep(1.0)  # let the node subscribe (it does only once someone listens)
             rtts = []
+            cpu0 = None
             for i in range(frames + 3):
+                if i == 3:  # after the warm-up: the node's CPU time from here on, per frame
+                    cpu0 = _cpu_seconds(proc.pid)
                 msg = Image(height=1080, width=1920, encoding="bgr8", is_bigendian=0, step=1920 * 3, data=bgr)
                 msg.header.stamp = rospy.Time(1000 + i)
                 got.clear()
@@ -149,6 +164,7 @@ def bench_node(frames: int, methods: list[str], rounds: int = 2) -> None:
                     continue
                 if i >= 3:  # warm-up
                     rtts.append(arrived[-1] - t0)
+            cpu1 = _cpu_seconds(proc.pid)
             sub.unregister()
             pub.unregister()
             _stop(proc)
@@ -156,8 +172,11 @@ def bench_node(frames: int, methods: list[str], rounds: int = 2) -> None:
                 print(f"  {label:44s} too few frames came back ({len(rtts)}/{frames})")
                 return None
             med = statistics.median(rtts) * 1000
-            print(f"  {label:44s} median {med:6.1f} ms  p90 {np.percentile(rtts, 90) * 1000:6.1f} ms  ({len(rtts)} frames)")
-            return med
+            cpu = (cpu1 - cpu0) * 1000 / frames if cpu0 is not None and cpu1 is not None else None
+            cpu_text = f"  node CPU {cpu:5.1f} ms/frame" if cpu is not None else ""
+            print(f"  {label:44s} median {med:6.1f} ms  p90 {np.percentile(rtts, 90) * 1000:6.1f} ms{cpu_text}"
+                  f"  ({len(rtts)} frames)")
+            return med, cpu
 
         print(f"node round trip, 1920x1080 bgr8 over loopback, {frames} frames one at a time, "
               f"{rounds} rounds (best median kept: the machine is shared):")
@@ -165,12 +184,17 @@ def bench_node(frames: int, methods: list[str], rounds: int = 2) -> None:
         configs += [(f"clearwater-ros1 _method:={m}", [sys.executable, "-m", "clearwater.ros.ros1_node", "__ns:=/bench",
                                                        "__name:=clearwater", f"_method:={m}"]) for m in methods]
         best: dict[str, float] = {}
+        best_cpu: dict[str, float] = {}
         for _ in range(rounds):
             for label, cmd in configs:  # interleaved, so load changes hit every configuration
-                med = run(label, cmd)
-                if med is not None:
+                result = run(label, cmd)
+                if result is not None:
+                    med, cpu = result
                     best[label] = min(best.get(label, med), med)
+                    if cpu is not None:
+                        best_cpu[label] = min(best_cpu.get(label, cpu), cpu)
         base = best.get(configs[0][0])
+        base_cpu = best_cpu.get(configs[0][0])
         print("the methods alone on the same frame (StreamEnhancer.process, in this process):")
         from clearwater.stream import StreamEnhancer
 
@@ -182,11 +206,17 @@ def bench_node(frames: int, methods: list[str], rounds: int = 2) -> None:
                 enh.process(rgb, i / 30)
                 times.append(time.perf_counter() - t0)
             print(f"  {m:44s} median {statistics.median(times[2:]) * 1000:6.1f} ms")
-        print("summary (best median per configuration):")
+        print("summary (best median per configuration; node CPU: the least per frame of the rounds):")
         for label, _ in configs:
             if label in best:
-                added = f"  added by the node: {best[label] - base:6.1f} ms" if base is not None and label != configs[0][0] else ""
-                print(f"  {label:44s} {best[label]:6.1f} ms{added}")
+                first = label == configs[0][0]
+                added = f"  added by the node: {best[label] - base:6.1f} ms" if base is not None and not first else ""
+                cpu = ""
+                if label in best_cpu:
+                    cpu = f"  node CPU {best_cpu[label]:5.1f} ms/frame"
+                    if base_cpu is not None and not first:
+                        cpu += f" ({best_cpu[label] - base_cpu:+5.1f})"
+                print(f"  {label:44s} {best[label]:6.1f} ms{added}{cpu}")
     finally:
         for p in reversed(procs):
             _stop(p)
