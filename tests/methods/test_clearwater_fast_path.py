@@ -87,3 +87,23 @@ def test_estimate_equals_the_plain_numpy_and_opencv_computation_bitwise(params):
     assert fast.keys() == plain.keys()
     for key in plain:
         np.testing.assert_array_equal(fast[key], plain[key], err_msg=key)
+
+
+def test_render_in_a_forked_child_after_the_parent_used_its_threads(monkeypatch):
+    """The band threads belong to the process that made them: a child forked after a
+    split render makes its own instead of waiting on threads it does not have."""
+    import multiprocessing
+    import warnings
+
+    frame = _lamp_frame()
+    params = METHOD.resolve({"lamp": 1.0})
+    stats = METHOD.estimate(frame, **params)
+    monkeypatch.setattr(cw, "BAND_PIXELS", 1)
+    monkeypatch.setattr(cw.numba, "get_num_threads", lambda: 2)
+    expected = METHOD.render(frame, stats, **params)  # the parent's pool now exists
+    ctx = multiprocessing.get_context("fork")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)  # Python >= 3.12 warns about fork with threads
+        with ctx.Pool(1) as pool:
+            out = pool.apply_async(METHOD.render, (frame, stats), params).get(timeout=60)
+    np.testing.assert_array_equal(out, expected)

@@ -44,6 +44,7 @@ docs/default-method.md for the results.
 
 from __future__ import annotations
 
+import os
 import threading
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any
@@ -193,17 +194,18 @@ def _render(image: np.ndarray, stats: dict, *, midtone: float = -0.075, contrast
     return out
 
 
-_pool: tuple[int, ThreadPoolExecutor] | None = None
+_pool: tuple[int, int, ThreadPoolExecutor] | None = None  # (process id, threads, pool)
 _pool_lock = threading.Lock()
 
 
 def _helpers(n: int) -> ThreadPoolExecutor:
-    """The threads that render the other bands (made once, grown when more are asked for)."""
+    """The threads that render the other bands: made once per process (a forked child
+    has none of its parent's threads), grown when more are asked for."""
     global _pool
     with _pool_lock:
-        if _pool is None or _pool[0] < n:
-            _pool = (n, ThreadPoolExecutor(max_workers=n, thread_name_prefix="clearwater-render"))
-        return _pool[1]
+        if _pool is None or _pool[0] != os.getpid() or _pool[1] < n:
+            _pool = (os.getpid(), n, ThreadPoolExecutor(max_workers=n, thread_name_prefix="clearwater-render"))
+        return _pool[2]
 
 
 def _render_bands(src: np.ndarray, out: np.ndarray, gain: np.ndarray, use_gain: bool, coef: np.ndarray) -> None:
