@@ -208,6 +208,17 @@ def _histogram_limits(frame: np.ndarray, clip_percent: float) -> tuple[np.ndarra
 
 
 @functools.lru_cache(maxsize=16)
+def _gaussian_taps(sigma: float) -> np.ndarray:
+    """The Gaussian of :func:`~clearwater.ops.unsharp_mask.unsharp_mask` as separable
+    float32 taps (OpenCV's ``getGaussianKernel``, the kernel ``GaussianBlur`` uses): with
+    ``sepFilter2D`` the 1080p blur takes 4.6 ms instead of 5.6 (``GaussianBlur``'s
+    bit-exact 8-bit path), the same to within one level."""
+    taps = cv2.getGaussianKernel(gaussian_ksize(sigma), sigma).astype(np.float32)
+    taps.flags.writeable = False
+    return taps
+
+
+@functools.lru_cache(maxsize=16)
 def _block_counts(h: int, w: int, s: int) -> np.ndarray:
     """Pixels per block, times 255 (the divisor of block means on the 0..1 scale), (gh, gw, 1)
     float32. A function of the frame geometry only: cached, read-only."""
@@ -388,9 +399,8 @@ def _fast_dehaze(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool, shar
     atm = np.maximum(np.asarray(stats["atmospheric"], dtype=np.float64), MIN_LIGHT)
     graysum = np.empty(ghd * gwd, np.float32)
     if sharpen:
-        k = gaussian_ksize(p["sigma"])
-        blur = cv2.GaussianBlur(src, (k, k), sigmaX=p["sigma"], sigmaY=p["sigma"], borderType=cv2.BORDER_REFLECT_101,
-                                dst=_buffer("rgb_b", frame.shape, np.uint8))
+        g = _gaussian_taps(float(p["sigma"]))
+        blur = cv2.sepFilter2D(src, -1, g, g, dst=_buffer("rgb_b", frame.shape, np.uint8), borderType=cv2.BORDER_REFLECT_101)
         # a separate output: writing S over the blur it reads made the pass 3.5x slower
         dst = _buffer("rgb_c", frame.shape, np.uint8)
     else:
