@@ -204,3 +204,24 @@ def test_grid_guided_coefficients_match_the_guided_filter_op():
         a64, b64 = guided_filter_coefficients(g.astype(np.float64), t.astype(np.float64), radius=radius, eps=1e-4)
         np.testing.assert_allclose(a, a64, atol=1e-4)
         np.testing.assert_allclose(b, b64, atol=1e-4)
+
+
+def test_dark_grid_is_half_the_guided_filter_grid():
+    from clearwater.methods.rajesh2019 import dark_grid_factor
+
+    assert [dark_grid_factor(s) for s in (1, 2, 3, 4, 8)] == [1, 1, 1, 2, 4]
+
+
+def test_fast_atmospheric_light_equals_the_shared_grid_definition(real_images):
+    # A is defined on the dark-channel grid in both paths: the fast estimate (uint8 block
+    # statistics) and the float64 definition agree up to P's 8-bit rounding
+    from clearwater.methods.rajesh2019 import grid_atmospheric_light
+    from clearwater.ops.contrast_stretch import contrast_stretch, stretch_limits
+
+    m = get_method("rajesh2019")
+    p = m.defaults()
+    for name, img in real_images:
+        x = img / 255.0
+        lo, hi = stretch_limits(x, clip_percent=0.0)
+        ref = grid_atmospheric_light(contrast_stretch(x, low=lo, high=hi), p)
+        np.testing.assert_allclose(m.estimate(img, **p)["atmospheric"], ref, atol=4e-3, err_msg=name)

@@ -25,13 +25,20 @@ pick the lamp colour. ``white-patch``, ``percentile`` and ``shades-of-gray`` are
 options. The adaptation keeps the luminance of the estimated white and maps its
 chromaticity to D65 (:func:`~clearwater.ops.chromatic_adaptation.matrix_rgb_adaptation`).
 
+A is taken on the dark-channel grid in both paths (:func:`grid_atmospheric_light`): the
+brightest ``top_fraction`` of the dark channel of the frame min-pooled onto blocks of
+``s_d`` pixels (:func:`dark_grid_factor`), the mean of those blocks' colours. A
+full-resolution A cost the fast path four reads of the frame; on the grid it comes
+from the one read that also gives the limits.
+
 Two paths compute the same method:
 
-- ``reference``: float64 at full resolution, plain numpy/OpenCV calls of
-  :mod:`clearwater.ops`;
+- ``reference``: float64 at full resolution (A on the grid, as defined above), plain
+  numpy/OpenCV calls of :mod:`clearwater.ops`;
 - ``estimate`` + ``render``: the fast path. uint8 at full resolution; the dark
-  channel, A, transmission and guided-filter coefficients on a grid ``s`` times
-  smaller (MIN-pooled dark channel, fast guided filter, He and Sun 2015); the colour
+  channel on the ``s_d`` grid, the transmission and guided-filter coefficients on a
+  grid ``s = 2 s_d`` times smaller (MIN-pooled dark channel, area-pooled to ``s``;
+  fast guided filter, He and Sun 2015); the colour
   chain sRGB -> linear -> XYZ -> LMS -> adaptation -> XYZ -> linear -> sRGB folded
   into one 3x3 on linear light, applied with the recovery in one fused pass
   (:mod:`clearwater.ops._fused`). Tested to >= 40 dB PSNR against ``reference``.
