@@ -434,7 +434,6 @@ def _fast_dehaze(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool, shar
     return out
 
 
-_DEC = _fused.decode_lut()
 _PDEC, _PENC = _fused.curve_polynomials()
 _ENC = _fused.encode_lut()
 _DEC8 = srgb_to_linear(np.arange(256) / 255.0).astype(np.float32)

@@ -38,7 +38,6 @@ __all__ = [
     "recover_and_colour",
     "recover_u8",
     "colour_matrix_u8",
-    "decode_lut",
     "curve_polynomials",
     "encode_lut",
 ]
@@ -51,9 +50,6 @@ _JIT_FAST = dict(nogil=True, cache=True, error_model="numpy", fastmath=True)
 #: Luma weights (Rec. 601) of the gray guide, as float32 for the kernels.
 _LR, _LG, _LB = np.float32(0.299), np.float32(0.587), np.float32(0.114)
 
-#: Entries of the sRGB-decoding table over the recovered value J in 0..1 (J quantised
-#: to 1/4095: at most 1.2e-4 before the matrix, ~0.03 of an 8-bit level after it).
-DECODE_STEPS = 4095
 #: Entries of the sRGB-encoding table over linear light (1/65535 steps: at most
 #: 0.05 of an 8-bit level, at the steepest part of the curve near black).
 ENCODE_STEPS = 65535
@@ -81,13 +77,6 @@ def curve_polynomials(degree: int = CURVE_DEGREE) -> tuple[np.ndarray, np.ndarra
     x = np.linspace(0.0031308, 1.0, 200001)
     enc = np.polynomial.polynomial.polyfit(x**0.25, linear_to_srgb(x), degree)
     return dec.astype(np.float32), enc.astype(np.float32)
-
-
-def decode_lut(steps: int = DECODE_STEPS) -> np.ndarray:
-    """float32 table: ``lut[k] = srgb_to_linear(k / steps)``, ``steps + 1`` entries."""
-    from .colour_spaces import srgb_to_linear
-
-    return srgb_to_linear(np.arange(steps + 1) / steps).astype(np.float32)
 
 
 def encode_lut(steps: int = ENCODE_STEPS) -> np.ndarray:
