@@ -147,8 +147,8 @@ def view_image_data(msg_class: type) -> type:
     (``self.data = str[start:end]``: 6 MB a 1080p frame, in rospy's receive thread
     before the callback). This subclass lets genpy parse every field from the short
     part before the pixels (with an empty ``data``), then points ``data`` at the pixels
-    with a ``memoryview``: :func:`clearwater.ros.image_conv.decode_image` reads any buffer. Same
-    type name and md5sum, so it subscribes like the parent class.
+    with a ``memoryview``, which :func:`clearwater.ros.image_conv.decode_image` reads like
+    bytes. Same type name and md5sum, so it subscribes like the parent class.
     """
     parent_deserialize = msg_class.deserialize
 
