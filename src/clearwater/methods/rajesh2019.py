@@ -259,12 +259,12 @@ def _stretch_affine(low: np.ndarray, high: np.ndarray) -> tuple[np.ndarray, np.n
 
 
 def _grid_dark(pmin: np.ndarray, k: int) -> np.ndarray:
-    """The dark channel on a grid from the min-pooled (g, g', 3) uint8 image: erosion over
-    ``k`` cells, then the minimum over the channels (flat, uint8)."""
-    e = _erode(np.ascontiguousarray(pmin), k)
-    out = np.empty(e.shape[0] * e.shape[1], np.uint8)
-    _fused.channel_min(e.reshape(-1), out)
-    return out
+    """The dark channel on a grid from the min-pooled (g, g', 3) uint8 image: the minimum
+    over the channels, then the erosion over ``k`` cells (flat, uint8)."""
+    g, g2 = pmin.shape[:2]
+    m = np.empty((g, g2), np.uint8)
+    _fused.channel_min(np.ascontiguousarray(pmin).reshape(-1), m.reshape(-1))
+    return _erode(m, k).reshape(-1)  # erosion commutes with the channel minimum
 
 
 def _grid_transmission(fmin: np.ndarray, atm: np.ndarray, kd: int, f: int, gh: int, gw: int, omega: float) -> np.ndarray:
@@ -385,14 +385,16 @@ def _grid_guided_coefficients(gray: np.ndarray, t: np.ndarray, radius: int, eps:
 
 
 def _stretch_u8(frame: np.ndarray, low: np.ndarray, high: np.ndarray, dst: np.ndarray | None = None) -> np.ndarray:
-    """Eq. 6.1 on uint8 as one per-channel affine ``cv2.transform`` (saturating, rounded):
-    the values of :func:`~clearwater.ops.contrast_stretch.stretch_lut`, 6x faster than a
-    3-channel ``cv2.LUT``. A channel with ``high - low <= 1e-6`` passes unchanged."""
+    """Eq. 6.1 on uint8 (saturating, rounded half up) as a per-channel affine map in one
+    parallel pass (:func:`~clearwater.ops._fused.affine_u8`). A channel with
+    ``high - low <= 1e-6`` passes unchanged."""
     gain, offset = _stretch_affine(low, high)
-    m = np.zeros((3, 4), np.float32)
-    m[[0, 1, 2], [0, 1, 2]] = gain
-    m[:, 3] = offset
-    return cv2.transform(frame, m, dst=dst) if dst is not None else cv2.transform(frame, m)
+    a = np.ascontiguousarray(frame)
+    out = np.empty_like(a) if dst is None else dst
+    w = a.shape[1]
+    _fused.affine_u8(a.reshape(-1), out.reshape(-1), 3 * w, np.tile(gain.astype(np.float32), w),
+                     np.tile(offset.astype(np.float32), w))
+    return out
 
 
 def _fast_dehaze(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool, sharpen: bool, matrix: np.ndarray | None) -> np.ndarray:

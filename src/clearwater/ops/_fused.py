@@ -29,6 +29,7 @@ __all__ = [
     "histogram3",
     "block_stats",
     "sharpen_and_pool",
+    "affine_u8",
     "block_mean_norm_min",
     "grid_recover",
     "grid_axis",
@@ -252,6 +253,22 @@ def sharpen_and_pool(src, blur, dst, h, w, s, gh, gw, amount, threshold, sharpen
             og[gj] = _LR * np.float32(sums[q]) + _LG * np.float32(sums[q + u1]) + _LB * np.float32(sums[q + u2])
 
 
+@nb.njit(parallel=True, **_JIT_FAST)
+def affine_u8(src, dst, n3, grow, orow):  # pragma: no cover - compiled
+    """``dst = clip(rint(grow * src + orow), 0, 255)`` over rows of ``n3`` interleaved
+    uint8 values (``grow``, ``orow``: per-channel gains and offsets repeated along a row,
+    so that the loop is contiguous and vectorises), rounding half up. Eq. 6.1 on uint8,
+    parallel over rows (``cv2.transform`` runs on one thread: 4.7 ms at 4K)."""
+    half = np.float32(0.5)
+    lo = np.float32(0.0)
+    hi = np.float32(255.0)
+    for y in nb.prange(src.shape[0] // n3):
+        rs = src[y * n3 : (y + 1) * n3]
+        rd = dst[y * n3 : (y + 1) * n3]
+        for i in range(n3):
+            rd[i] = np.uint8(np.int32(min(max(np.float32(rs[i]) * grow[i] + orow[i], lo), hi) + half))
+
+
 @nb.njit(**_JIT_FAST)
 def channel_min(img, out):  # pragma: no cover - compiled
     """``out[q] = min_c img[3q + c]`` (uint8): the dark channel's per-pixel minimum."""
@@ -363,12 +380,12 @@ def grid_means(sums, counts, gain, offset, pmean, gray):  # pragma: no cover - c
         gray[q] = _LR * m0 + _LG * m1 + _LB * m2
 
 
-@nb.njit(**_JIT_FAST)
+@nb.njit(parallel=True, **_JIT_FAST)
 def gf_stack(guide, src, out):  # pragma: no cover - compiled
     """``out`` (n, 4) float32 = ``(I, p, I*I, I*p)`` per element of the flat ``guide`` I
     and ``src`` p: the four inputs of the guided filter's box means as one 4-channel
     image, so that one OpenCV box filter computes them all."""
-    for q in range(guide.shape[0]):
+    for q in nb.prange(guide.shape[0]):
         g = guide[q]
         v = src[q]
         o = out[4 * q : 4 * q + 4]
@@ -378,12 +395,12 @@ def gf_stack(guide, src, out):  # pragma: no cover - compiled
         o[3] = g * v
 
 
-@nb.njit(**_JIT_FAST)
+@nb.njit(parallel=True, **_JIT_FAST)
 def gf_coefficients(sums, counts, eps, out):  # pragma: no cover - compiled
     """From the 4-channel window sums of :func:`gf_stack` and the window sizes
     ``counts``: ``out`` (n, 2) = ``(a, b)`` of He et al. TPAMI 2013 Eq. 7-8,
     ``a = cov(I, p) / (var(I) + eps)``, ``b = mean(p) - a mean(I)``."""
-    for q in range(counts.shape[0]):
+    for q in nb.prange(counts.shape[0]):
         s = sums[4 * q : 4 * q + 4]
         inv = np.float32(1.0) / counts[q]
         mi = s[0] * inv
@@ -394,10 +411,10 @@ def gf_coefficients(sums, counts, eps, out):  # pragma: no cover - compiled
         o[1] = mp - a * mi
 
 
-@nb.njit(**_JIT_FAST)
+@nb.njit(parallel=True, **_JIT_FAST)
 def gf_means(sums, counts, mean_a, mean_b):  # pragma: no cover - compiled
     """``mean_a``, ``mean_b`` (Eq. 9) from the 2-channel window sums of ``(a, b)``."""
-    for q in range(counts.shape[0]):
+    for q in nb.prange(counts.shape[0]):
         inv = np.float32(1.0) / counts[q]
         mean_a[q] = sums[2 * q] * inv
         mean_b[q] = sums[2 * q + 1] * inv
