@@ -446,13 +446,13 @@ def _encode(x, knee, slope, c0, c1, c2, c3, c4, c5, c6):  # pragma: no cover - c
     return lin + np.float32(x > knee) * (p - lin)
 
 
-@nb.njit(**_JIT_FAST)
+@nb.njit(parallel=True, **_JIT_FAST)
 def _upsample_columns(mean_a, mean_b, gw, w, cx0, cx1, cwx):  # pragma: no cover - compiled
     """Guided-filter coefficients of each grid row interpolated along x to the frame width."""
     gh = mean_a.shape[0] // gw
     cola = np.empty(gh * w, np.float32)
     colb = np.empty(gh * w, np.float32)
-    for gi in range(gh):
+    for gi in nb.prange(gh):
         ga = mean_a[gi * gw : (gi + 1) * gw]
         gb = mean_b[gi * gw : (gi + 1) * gw]
         ca = cola[gi * w : (gi + 1) * w]
