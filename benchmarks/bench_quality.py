@@ -21,7 +21,9 @@ Usage::
 
 ``--cv`` scores ``clearwater`` with its defaults and with each given setting
 (``name=value`` pairs separated by ``;``) on every image of ``lsui_test_sample`` only,
-then runs a k-fold cross-validation (``--folds``, a fixed random split): in each fold
+then runs a k-fold cross-validation (``--folds``; each scene in one fold, near-duplicate
+frames and runs of frame numbers kept together: ``clearwater.bench.folds``;
+``--random-folds`` for a fixed random split, which splits scenes): in each fold
 the setting with the best mean ``PSNR + 30 SSIM`` on the other folds is picked and
 scored on the held fold. It prints the held-fold means of the defaults alone and of
 "pick among all settings", which predicts better than the in-sample means whether a
@@ -187,8 +189,16 @@ def _parse_setting(text: str) -> dict[str, float]:
     return out
 
 
-def cross_validate(settings: list[str], folds: int, seed: int = 0) -> dict:
-    """Per-image scores of each setting on lsui_test_sample, then k-fold selection."""
+def _frame_number(path: Path, index: int) -> float:
+    """The number in a file's stem (LSUI numbers its frames), else its position."""
+    digits = "".join(ch for ch in path.stem if ch.isdigit())
+    return float(digits) if digits else float(index)
+
+
+def cross_validate(settings: list[str], folds: int, seed: int = 0, grouped: bool = True) -> dict:
+    """Per-image scores of each setting on lsui_test_sample, then k-fold selection
+    (scene-grouped folds by default, :func:`clearwater.bench.folds.scene_folds`; random
+    folds with ``grouped=False``)."""
     psnr, ssim, _, _ = _metrics()
     folder = DATASETS / TUNING
     files = _files(folder / "raw", False)
@@ -206,8 +216,13 @@ def cross_validate(settings: list[str], folds: int, seed: int = 0) -> dict:
         scores[label] = (np.array(ps), np.array(ss))
         print(f"  {label:40s} in-sample {np.mean(ps):7.3f} dB  {np.mean(ss):.4f}", flush=True)
     n = len(pairs)
-    fold = np.empty(n, dtype=int)
-    fold[np.random.default_rng(seed).permutation(n)] = np.arange(n) % folds
+    if grouped:  # each scene (near-duplicate frames, runs of frame numbers) in one fold
+        from clearwater.bench.folds import scene_folds
+
+        fold = scene_folds([raw for raw, _ in pairs], [_frame_number(p, i) for i, p in enumerate(files)], folds)
+    else:
+        fold = np.empty(n, dtype=int)
+        fold[np.random.default_rng(seed).permutation(n)] = np.arange(n) % folds
 
     def objective(label: str, mask: np.ndarray) -> float:
         ps, ss = scores[label]
@@ -224,10 +239,13 @@ def cross_validate(settings: list[str], folds: int, seed: int = 0) -> dict:
 
     base = held(["defaults"])
     pick = held(labels)
+    kind = "scene-grouped" if grouped else "random"
+    print(f"  folds ({kind}): sizes {np.bincount(fold, minlength=folds).tolist()}")
     print(f"  {folds}-fold held-out mean, defaults:            {base[0]:7.3f} dB  {base[1]:.4f}")
     print(f"  {folds}-fold held-out mean, best of all settings: {pick[0]:7.3f} dB  {pick[1]:.4f}  (picked per fold: {pick[2]})")
     return {"in_sample": {k: [float(v[0].mean()), float(v[1].mean())] for k, v in scores.items()},
-            "held_defaults": base[:2], "held_pick": pick[:2], "picks": pick[2], "folds": folds, "n": n}
+            "held_defaults": base[:2], "held_pick": pick[:2], "picks": pick[2], "folds": folds, "n": n,
+            "grouped": grouped}
 
 
 def _table(title: str, rows: dict[str, dict], keys: tuple[str, str], missing: dict[str, str]) -> str:
@@ -258,6 +276,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--cv", nargs="*", default=None, metavar="SETTING",
                     help="cross-validate clearwater's defaults against these settings on lsui_test_sample only")
     ap.add_argument("--folds", type=int, default=4, help="folds of --cv")
+    ap.add_argument("--random-folds", action="store_true",
+                    help="--cv with random folds instead of scene-grouped ones (random folds split scenes: optimistic)")
     args = ap.parse_args(argv)
     if not DATASETS.is_dir():
         print(f"datasets not found at {DATASETS}", file=sys.stderr)
@@ -267,7 +287,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"--folds must be at least 2, got {args.folds}", file=sys.stderr)
             return 2
         try:
-            result = cross_validate(args.cv, args.folds)
+            result = cross_validate(args.cv, args.folds, grouped=not args.random_folds)
         except ValueError as exc:
             print(str(exc), file=sys.stderr)
             return 2
