@@ -466,6 +466,25 @@ def _upsample_columns(mean_a, mean_b, gw, w, cx0, cx1, cwx):  # pragma: no cover
     return cola, colb
 
 
+@nb.njit(inline="always", **_JIT_FAST)
+def _row_coefficients(cola, colb, ry0, ry1, rwy, y, w):  # pragma: no cover - compiled
+    """The guided-filter coefficients ``(a, b)`` of output row ``y``: a contiguous lerp
+    between the two column-upsampled grid rows around it."""
+    o0 = np.int64(ry0[y]) * w  # (uint64 * int64 would be float64 in numba)
+    o1 = np.int64(ry1[y]) * w
+    ca0 = cola[o0 : o0 + w]
+    ca1 = cola[o1 : o1 + w]
+    cb0 = colb[o0 : o0 + w]
+    cb1 = colb[o1 : o1 + w]
+    wy = rwy[y]
+    fa = np.empty(w, np.float32)
+    fb = np.empty(w, np.float32)
+    for x in range(w):
+        fa[x] = ca0[x] + wy * (ca1[x] - ca0[x])
+        fb[x] = cb0[x] + wy * (cb1[x] - cb0[x])
+    return fa, fb
+
+
 @nb.njit(parallel=True, **_JIT_FAST)
 def recover_and_colour(
     src, out, h, w, gw, mean_a, mean_b, ry0, ry1, rwy, cx0, cx1, cwx, atm, t0, mat, pdec, penc
@@ -498,18 +517,7 @@ def recover_and_colour(
     # interpolation took 3.5 of the pass's 14 ms)
     cola, colb = _upsample_columns(mean_a, mean_b, gw, w, cx0, cx1, cwx)
     for y in nb.prange(h):
-        o0 = np.int64(ry0[y]) * w  # (uint64 * int64 would be float64 in numba)
-        o1 = np.int64(ry1[y]) * w
-        ca0 = cola[o0 : o0 + w]
-        ca1 = cola[o1 : o1 + w]
-        cb0 = colb[o0 : o0 + w]
-        cb1 = colb[o1 : o1 + w]
-        wy = rwy[y]
-        fa = np.empty(w, np.float32)
-        fb = np.empty(w, np.float32)
-        for x in range(w):
-            fa[x] = ca0[x] + wy * (ca1[x] - ca0[x])
-            fb[x] = cb0[x] + wy * (cb1[x] - cb0[x])
+        fa, fb = _row_coefficients(cola, colb, ry0, ry1, rwy, y, w)
         rs = src[y * w * 3 : (y + 1) * w * 3]
         ro = out[y * w * 3 : (y + 1) * w * 3]
         # four short loops over one row held in a float32 buffer (L1-resident) instead
@@ -556,18 +564,7 @@ def recover_u8(src, out, h, w, gw, mean_a, mean_b, ry0, ry1, rwy, cx0, cx1, cwx,
     # interpolation took 3.5 of the pass's 14 ms)
     cola, colb = _upsample_columns(mean_a, mean_b, gw, w, cx0, cx1, cwx)
     for y in nb.prange(h):
-        o0 = np.int64(ry0[y]) * w  # (uint64 * int64 would be float64 in numba)
-        o1 = np.int64(ry1[y]) * w
-        ca0 = cola[o0 : o0 + w]
-        ca1 = cola[o1 : o1 + w]
-        cb0 = colb[o0 : o0 + w]
-        cb1 = colb[o1 : o1 + w]
-        wy = rwy[y]
-        fa = np.empty(w, np.float32)
-        fb = np.empty(w, np.float32)
-        for x in range(w):
-            fa[x] = ca0[x] + wy * (ca1[x] - ca0[x])
-            fb[x] = cb0[x] + wy * (cb1[x] - cb0[x])
+        fa, fb = _row_coefficients(cola, colb, ry0, ry1, rwy, y, w)
         rs = src[y * w * 3 : (y + 1) * w * 3]
         ro = out[y * w * 3 : (y + 1) * w * 3]
         for x in range(w):
