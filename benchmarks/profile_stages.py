@@ -62,14 +62,20 @@ def main() -> None:
     mat = np.eye(3, dtype=np.float32).reshape(-1)
     atm = st["atmospheric"].astype(np.float32)
     fmin = bmin.reshape(ghd, gwd, 3)
+    gain, offset = R._stretch_affine(st["low"], st["high"])
+    grow, orow = np.tile(gain.astype(np.float32), w), np.tile(offset.astype(np.float32), w)
+    taps = R._gaussian_taps(p["sigma"]).reshape(-1)
     stages = {
         "estimate (all)": lambda: m.estimate(img, **p),
         "render (all)": lambda: m.render(img, st, **p),
         "  block_stats (estimate pass)": lambda: _fused.block_stats(img.reshape(-1), h, w, s_d, ghd, gwd, bmin, bmax, bsum),
         "  histogram3 (clip_percent>0)": lambda: R._histogram_limits(img, 0.5),
-        "  stretch (affine_u8)": lambda: R._stretch_u8(img, st["low"], st["high"]),
-        "  blur (sepFilter2D)": lambda: cv2.sepFilter2D(src, -1, R._gaussian_taps(p["sigma"]), R._gaussian_taps(p["sigma"]), borderType=cv2.BORDER_REFLECT_101),
-        "  sharpen_and_pool": lambda: _fused.sharpen_and_pool(src.reshape(-1), blur.reshape(-1), dst.reshape(-1), h, w, s_d,
+        "  stretch+blur+sharpen+pool (fused)": lambda: _fused.stretch_sharpen_pool(
+            img.reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd, grow, orow, taps, np.float32(0.8), np.float32(5.0), graysum, bmin,
+            min(ghd, 4 * a.threads)),
+        "  (chain) stretch (affine_u8)": lambda: R._stretch_u8(img, st["low"], st["high"]),
+        "  (chain) blur (sepFilter2D)": lambda: cv2.sepFilter2D(src, -1, R._gaussian_taps(p["sigma"]), R._gaussian_taps(p["sigma"]), borderType=cv2.BORDER_REFLECT_101),
+        "  (chain) sharpen_and_pool": lambda: _fused.sharpen_and_pool(src.reshape(-1), blur.reshape(-1), dst.reshape(-1), h, w, s_d,
                                                               ghd, gwd, np.float32(0.8), np.float32(5.0), True, graysum, bmin),
         "  grid transmission": lambda: R._grid_transmission(fmin, atm, kd, f, gh, gw, 0.95),
         "  grid guided filter": lambda: R._grid_guided_coefficients(gray, gray, 15, 1e-4),
@@ -79,10 +85,10 @@ def main() -> None:
                                                                cx0, cx1, cwx, atm, np.float32(0.1)),
         "  copy of the frame": lambda: img.copy(),
     }
-    print(f"{w}x{h}, {a.threads} thread(s), grid {s}        wall ms     CPU ms")
+    print(f"{w}x{h}, {a.threads} thread(s), grid {s}                wall ms     CPU ms")
     for name, fn in stages.items():
         wall, cpu = _t(fn, a.reps)
-        print(f"{name:<28} {wall:10.2f} {cpu:10.2f}")
+        print(f"{name:<36} {wall:10.2f} {cpu:10.2f}")
 
 
 if __name__ == "__main__":

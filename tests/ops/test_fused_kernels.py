@@ -126,7 +126,14 @@ def test_curve_polynomials_error_bound():
     v = np.linspace(0.04045, 1, 5001)
     assert np.abs(np.polynomial.polynomial.polyval(v, pdec.astype(np.float64)) - srgb_to_linear(v)).max() * 255 < 0.01
     x = np.linspace(0.0031308, 1, 5001)
-    assert np.abs(np.polynomial.polynomial.polyval(x**0.25, penc.astype(np.float64)) - linear_to_srgb(x)).max() * 255 < 0.01
+    q = np.sqrt(x)
+    enc = np.where(q > _fused.ENCODE_SPLIT, np.polynomial.polynomial.polyval(q, penc[1].astype(np.float64)),
+                   np.polynomial.polynomial.polyval(q, penc[0].astype(np.float64)))
+    assert np.abs(enc - linear_to_srgb(x)).max() * 255 < 0.01
+    # the pieces meet: no step in the curve at the split
+    at = np.float64(_fused.ENCODE_SPLIT)
+    assert abs(np.polynomial.polynomial.polyval(at, penc[0].astype(np.float64))
+               - np.polynomial.polynomial.polyval(at, penc[1].astype(np.float64))) * 255 < 0.01
 
 
 def test_set_threads_sets_both_pools_and_validates():

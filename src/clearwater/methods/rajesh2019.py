@@ -51,6 +51,7 @@ import threading
 from typing import Any
 
 import cv2
+import numba
 import numpy as np
 
 from ..ops import _fused
@@ -403,24 +404,33 @@ def _fast_dehaze(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool, shar
     """Fast path from the frame to the recovered (and colour-corrected) uint8 image."""
     h, w = frame.shape[:2]
     s, gh, gw, s_d, ghd, gwd, kd, f = _grids(h, w, p)
-    if stretch:
-        src = _stretch_u8(frame, stats["low"], stats["high"], _buffer("rgb_a", frame.shape, np.uint8))
-    else:
-        src = frame
     atm = np.maximum(np.asarray(stats["atmospheric"], dtype=np.float64), MIN_LIGHT)
     graysum = np.empty(ghd * gwd, np.float32)
-    if sharpen:
-        g = _gaussian_taps(float(p["sigma"]))
-        blur = cv2.sepFilter2D(src, -1, g, g, dst=_buffer("rgb_b", frame.shape, np.uint8), borderType=cv2.BORDER_REFLECT_101)
-        # a separate output: writing S over the blur it reads made the pass 3.5x slower
-        dst = _buffer("rgb_c", frame.shape, np.uint8)
-    else:
-        blur = dst = src
     smin = np.empty(ghd * gwd * 3, np.uint8)
-    _fused.sharpen_and_pool(
-        src.reshape(-1), blur.reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd,
-        np.float32(p.get("amount", 0.0)), np.float32(p.get("threshold", 0.0)), sharpen, graysum, smin,
-    )
+    amount, threshold = np.float32(p.get("amount", 0.0)), np.float32(p.get("threshold", 0.0))
+    taps = _gaussian_taps(float(p["sigma"])).reshape(-1) if sharpen else None
+    if stretch and sharpen and taps.shape[0] == _fused.FUSED_BLUR_TAPS and min(h, w) > 3:
+        # stretch, blur and combine in one pass over the frame (P of Eq. 6.1 unrounded,
+        # as the reference blurs it); other sigmas take the three-pass chain below
+        gain, offset = _stretch_affine(stats["low"], stats["high"])
+        dst = _buffer("rgb_c", frame.shape, np.uint8)
+        _fused.stretch_sharpen_pool(
+            np.ascontiguousarray(frame).reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd,
+            np.tile(gain.astype(np.float32), w), np.tile(offset.astype(np.float32), w), taps, amount, threshold,
+            graysum, smin, min(ghd, 4 * numba.get_num_threads()),
+        )
+    else:
+        src = _stretch_u8(frame, stats["low"], stats["high"], _buffer("rgb_a", frame.shape, np.uint8)) if stretch else frame
+        if sharpen:
+            g = taps.reshape(-1, 1)
+            blur = cv2.sepFilter2D(src, -1, g, g, dst=_buffer("rgb_b", frame.shape, np.uint8), borderType=cv2.BORDER_REFLECT_101)
+            # a separate output: writing S over the blur it reads made the pass 3.5x slower
+            dst = _buffer("rgb_c", frame.shape, np.uint8)
+        else:
+            blur = dst = src
+        _fused.sharpen_and_pool(
+            src.reshape(-1), blur.reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd, amount, threshold, sharpen, graysum, smin,
+        )
     gray = (_sum_pool(graysum.reshape(ghd, gwd), f, gh, gw) / _block_counts(h, w, s)[..., 0]).astype(np.float32)
     t = _grid_transmission(smin.reshape(ghd, gwd, 3), atm, kd, f, gh, gw, p["omega"])
     a, b = _grid_guided_coefficients(gray.reshape(gh, gw), t, max(1, round(p["radius"] / s)), p["eps"])

@@ -29,6 +29,7 @@ __all__ = [
     "histogram3",
     "block_stats",
     "sharpen_and_pool",
+    "stretch_sharpen_pool",
     "affine_u8",
     "block_mean_norm_min",
     "grid_recover",
@@ -56,28 +57,39 @@ _LR, _LG, _LB = np.float32(0.299), np.float32(0.587), np.float32(0.114)
 ENCODE_STEPS = 65535
 
 
-#: Degree of the polynomials that replace the sRGB curve in the vectorised final pass.
+#: Degree of the polynomial that replaces the sRGB decoding curve in the final pass.
 CURVE_DEGREE = 6
+#: Degree of each of the two pieces of the encoding polynomial, and where in
+#: ``q = sqrt(x)`` the second piece takes over.
+ENCODE_DEGREE = 5
+ENCODE_SPLIT = 0.27
 
 
 def curve_polynomials(degree: int = CURVE_DEGREE) -> tuple[np.ndarray, np.ndarray]:
     """Least-squares polynomials (float32 coefficients, lowest order first) for the sRGB
     curve of IEC 61966-2-1 on its power segments:
 
-    - decode, in ``v`` on [0.04045, 1]: ``((v + 0.055)/1.055)^2.4``;
-    - encode, in ``q = x^(1/4)`` on [0.0031308^(1/4), 1]: ``1.055 x^(1/2.4) - 0.055``.
+    - decode (``degree + 1`` coefficients), in ``v`` on [0.04045, 1]:
+      ``((v + 0.055)/1.055)^2.4``;
+    - encode (``(2, ENCODE_DEGREE + 1)``), in ``q = sqrt(x)`` on
+      [0.0031308^(1/2), ENCODE_SPLIT] and [ENCODE_SPLIT, 1]: ``1.055 x^(1/2.4) - 0.055``.
 
-    With degree 6 the largest error is 0.0044 (decode) and 0.0026 (encode) of an 8-bit
-    level; the linear segments near black are computed exactly. Table look-ups cannot
-    be vectorised (gathers), these can.
+    The largest error is 0.0044 (decode) and 0.0060 (encode) of an 8-bit level; the
+    linear segments near black are computed exactly. Table look-ups cannot be
+    vectorised (gathers), these can. The encode used one polynomial in ``x^(1/4)``
+    before: its two square roots were most of the encode's time (1080p, one thread:
+    3.6 ms; one root and two short pieces: 2.6 ms). One polynomial in ``sqrt(x)`` needs
+    degree 11 for 0.01 of a level and then loses it to float32 rounding.
     """
     from .colour_spaces import linear_to_srgb, srgb_to_linear
 
     v = np.linspace(0.04045, 1.0, 20001)
     dec = np.polynomial.polynomial.polyfit(v, srgb_to_linear(v), degree)
-    x = np.linspace(0.0031308, 1.0, 200001)
-    enc = np.polynomial.polynomial.polyfit(x**0.25, linear_to_srgb(x), degree)
-    return dec.astype(np.float32), enc.astype(np.float32)
+    pieces = []
+    for lo, hi in ((np.sqrt(0.0031308), ENCODE_SPLIT), (ENCODE_SPLIT, 1.0)):
+        q = np.linspace(lo, hi, 100001)
+        pieces.append(np.polynomial.polynomial.polyfit(q, linear_to_srgb(q * q), ENCODE_DEGREE))
+    return dec.astype(np.float32), np.array(pieces, np.float32)
 
 
 def encode_lut(steps: int = ENCODE_STEPS) -> np.ndarray:
@@ -199,6 +211,21 @@ def block_stats(img, h, w, s, gh, gw, bmin, bmax, bsum):  # pragma: no cover - c
             osum[q] = np.float32(sums[q])
 
 
+@nb.njit(**_JIT_FAST)
+def _pool_block_row(rowmin, rowsum, w, s, gw, bmin_row, graysum_row, scratch8, scratch16, sums):  # pragma: no cover - compiled
+    """One row of grid blocks from per-column accumulators over the block's rows: the
+    per-channel minimum (``bmin_row``, 3 gw uint8) and the luma of the per-channel sums
+    (``graysum_row``, gw float32; the sums are exact in uint16 for ``s <= 16``).
+    Scratch from the caller: ``scratch8`` (2, 3 w) uint8, ``scratch16`` (2, 3 w) uint16,
+    ``sums`` (3 gw) uint16 (allocating them per block row cost 0.5 ms a 1080p frame)."""
+    u1, u2, u3 = np.uint64(1), np.uint64(2), np.uint64(3)
+    _pool_columns(rowmin, w, s, bmin_row, 0, scratch8[0], scratch8[1])
+    _pool_columns(rowsum, w, s, sums, 2, scratch16[0], scratch16[1])
+    for gj in range(gw):
+        q = np.uint64(gj) * u3
+        graysum_row[gj] = _LR * np.float32(sums[q]) + _LG * np.float32(sums[q + u1]) + _LB * np.float32(sums[q + u2])
+
+
 @nb.njit(parallel=True, **_JIT_FAST)
 def sharpen_and_pool(src, blur, dst, h, w, s, gh, gw, amount, threshold, sharpen, graysum, bmin):  # pragma: no cover
     """Unsharp combine and pooling onto the grid in one pass.
@@ -213,7 +240,6 @@ def sharpen_and_pool(src, blur, dst, h, w, s, gh, gw, amount, threshold, sharpen
     lo = np.float32(0.0)
     hi = np.float32(255.0)
     n3 = w * 3
-    u1, u2, u3 = np.uint64(1), np.uint64(2), np.uint64(3)
     for gi in nb.prange(gh):
         y0 = gi * s
         y1 = min(y0 + s, h)
@@ -240,17 +266,121 @@ def sharpen_and_pool(src, blur, dst, h, w, s, gh, gw, amount, threshold, sharpen
                     u = rs[i]
                     rowsum[i] += np.uint16(u)
                     rowmin[i] = min(rowmin[i], u)
-        t8a = np.empty(n3, np.uint8)
-        t8b = np.empty(n3, np.uint8)
-        _pool_columns(rowmin, w, s, bmin[gi * gw * 3 : (gi + 1) * gw * 3], 0, t8a, t8b)
-        t16a = np.empty(n3, np.uint16)
-        t16b = np.empty(n3, np.uint16)
-        sums = np.empty(gw * 3, np.uint16)  # at most s * s * 255: exact for s <= 16
-        _pool_columns(rowsum, w, s, sums, 2, t16a, t16b)
-        og = graysum[gi * gw : (gi + 1) * gw]
-        for gj in range(gw):
-            q = np.uint64(gj) * u3
-            og[gj] = _LR * np.float32(sums[q]) + _LG * np.float32(sums[q + u1]) + _LB * np.float32(sums[q + u2])
+        _pool_block_row(rowmin, rowsum, w, s, gw, bmin[gi * gw * 3 : (gi + 1) * gw * 3], graysum[gi * gw : (gi + 1) * gw],
+                        np.empty((2, n3), np.uint8), np.empty((2, n3), np.uint16), np.empty(gw * 3, np.uint16))
+
+
+@nb.njit(**_JIT_FAST)
+def _stretch_row(img, y, n3, grow, orow, out):  # pragma: no cover - compiled
+    """Row ``y`` of the stretched frame on the 0..255 scale, unrounded (float32):
+    ``clip(grow * I + orow, 0, 255)``."""
+    lo = np.float32(0.0)
+    hi = np.float32(255.0)
+    ri = img[y * n3 : (y + 1) * n3]
+    for i in range(n3):
+        out[i] = min(max(np.float32(ri[i]) * grow[i] + orow[i], lo), hi)
+
+
+@nb.njit(inline="always", **_JIT_FAST)
+def _reflect101(i, n):  # pragma: no cover - compiled
+    """OpenCV's BORDER_REFLECT_101 index for ``-n < i < 2n - 1`` (one reflection)."""
+    if i < 0:
+        i = -i
+    if i >= n:
+        i = 2 * n - 2 - i
+    return i
+
+
+#: Taps of the blur :func:`stretch_sharpen_pool` computes (``2 R + 1``, R = 3: the
+#: Gaussian of the unsharp mask for sigma in (2/3, 1], the default 1).
+FUSED_BLUR_TAPS = 7
+
+
+@nb.njit(parallel=True, **_JIT_FAST)
+def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, grow, orow, taps, amount, threshold, graysum, bmin, nbands):  # pragma: no cover
+    """Eq. 6.1 stretch, Gaussian blur, unsharp combine and pooling onto the grid, in one
+    read of the frame and one write of ``S``.
+
+    ``P = clip(grow I + orow, 0, 255)`` (float32, not rounded, as the reference blurs
+    it), ``B`` its separable blur by the 7 symmetric ``taps`` (BORDER_REFLECT_101 as
+    OpenCV; needs ``h, w > 3``), then ``S`` and the block statistics exactly as
+    :func:`sharpen_and_pool` computes them from ``P`` and ``B``. Each of ``nbands``
+    bands of grid rows keeps the 7 stretched rows around the current one in a ring
+    (L2-resident) and the vertical pass of the current row in an L1 buffer, so the
+    frame-sized P and B of the three-pass chain (stretch, ``sepFilter2D``, combine) are
+    never written. A band recomputes 3 rows of P at each end. The taps are written out:
+    with a loop over them (any radius) the row buffers were read and written once per
+    tap and the pass took 11.3 ms at 1080p on one thread; unrolled, 7.4 (the chain 8.7).
+    """
+    n3 = w * 3
+    K = 7
+    half = np.float32(0.5)
+    lo = np.float32(0.0)
+    hi = np.float32(255.0)
+    k0, k1, k2, k3 = taps[3], taps[4], taps[5], taps[6]
+    for band in nb.prange(nbands):
+        gi0 = (band * gh) // nbands
+        gi1 = ((band + 1) * gh) // nbands
+        if gi1 <= gi0:
+            continue
+        ya = gi0 * s
+        yb = min(gi1 * s, h)
+        base = ya - 3  # the ring slot of row yy is (yy - base) % K, never negative
+        ring = np.empty(K * n3, np.float32)
+        vp = np.empty(n3 + 18, np.float32)  # the vertical pass, 3 reflected pixels each side
+        rowsum = np.zeros(n3, np.uint16)
+        rowmin = np.full(n3, 255, np.uint8)
+        scratch8 = np.empty((2, n3), np.uint8)
+        scratch16 = np.empty((2, n3), np.uint16)
+        sums = np.empty(gw * 3, np.uint16)
+        for yy in range(ya - 3, ya + 3):
+            o = ((yy - base) % K) * n3
+            _stretch_row(img, _reflect101(yy, h), n3, grow, orow, ring[o : o + n3])
+        for y in range(ya, yb):
+            o = ((y + 3 - base) % K) * n3
+            _stretch_row(img, _reflect101(y + 3, h), n3, grow, orow, ring[o : o + n3])
+            o0 = ((y - 3 - base) % K) * n3
+            o1 = ((y - 2 - base) % K) * n3
+            o2 = ((y - 1 - base) % K) * n3
+            o3 = ((y - base) % K) * n3
+            o4 = ((y + 1 - base) % K) * n3
+            o5 = ((y + 2 - base) % K) * n3
+            o6 = ((y + 3 - base) % K) * n3
+            p0 = ring[o0 : o0 + n3]
+            p1 = ring[o1 : o1 + n3]
+            p2 = ring[o2 : o2 + n3]
+            pc = ring[o3 : o3 + n3]
+            p4 = ring[o4 : o4 + n3]
+            p5 = ring[o5 : o5 + n3]
+            p6 = ring[o6 : o6 + n3]
+            vc = vp[9 : 9 + n3]
+            for i in range(n3):
+                vc[i] = k0 * pc[i] + k1 * (p2[i] + p4[i]) + k2 * (p1[i] + p5[i]) + k3 * (p0[i] + p6[i])
+            for k in range(1, 4):  # pixel -k is pixel k, pixel w-1+k is pixel w-1-k
+                for c in range(3):
+                    vp[3 * (3 - k) + c] = vp[3 * (3 + k) + c]
+                    vp[3 * (w + 2 + k) + c] = vp[3 * (w + 2 - k) + c]
+            va = vp[0:n3]
+            vb = vp[3 : 3 + n3]
+            vq = vp[6 : 6 + n3]
+            vd = vp[12 : 12 + n3]
+            ve = vp[15 : 15 + n3]
+            vf = vp[18 : 18 + n3]
+            rd = dst[y * n3 : (y + 1) * n3]
+            for i in range(n3):
+                b = k0 * vc[i] + k1 * (vq[i] + vd[i]) + k2 * (vb[i] + ve[i]) + k3 * (va[i] + vf[i])
+                v = pc[i]
+                d = v - b
+                u = np.uint8(np.int32(min(max(v + np.float32(abs(d) >= threshold) * amount * d, lo), hi) + half))
+                rd[i] = u
+                rowsum[i] += np.uint16(u)
+                rowmin[i] = min(rowmin[i], u)
+            if (y + 1) % s == 0 or y == h - 1:  # the last row of grid row y // s
+                gi = y // s
+                _pool_block_row(rowmin, rowsum, w, s, gw, bmin[gi * gw * 3 : (gi + 1) * gw * 3], graysum[gi * gw : (gi + 1) * gw],
+                                scratch8, scratch16, sums)
+                rowsum[:] = 0
+                rowmin[:] = 255
 
 
 @nb.njit(parallel=True, **_JIT_FAST)
@@ -437,11 +567,13 @@ def _decode(v, knee, islope, c0, c1, c2, c3, c4, c5, c6):  # pragma: no cover - 
 
 
 @nb.njit(inline="always", **_JIT_FAST)
-def _encode(x, knee, slope, c0, c1, c2, c3, c4, c5, c6):  # pragma: no cover - compiled
-    # both segments, then a blend by a 0/1 mask: with a conditional expression the loop
+def _encode(x, knee, slope, split, c0, c1, c2, c3, c4, c5, e0, e1, e2, e3, e4, e5):  # pragma: no cover - compiled
+    # every segment, then blends by 0/1 masks: with conditional expressions the loop
     # did not vectorise (1080p: 11.7 -> 3.3 ms for the encode alone)
-    q = np.sqrt(np.sqrt(x))
-    p = min(c0 + q * (c1 + q * (c2 + q * (c3 + q * (c4 + q * (c5 + q * c6))))), np.float32(1.0))
+    q = np.sqrt(x)
+    lower = c0 + q * (c1 + q * (c2 + q * (c3 + q * (c4 + q * c5))))
+    upper = e0 + q * (e1 + q * (e2 + q * (e3 + q * (e4 + q * e5))))
+    p = min(lower + np.float32(q > split) * (upper - lower), np.float32(1.0))
     lin = x * slope
     return lin + np.float32(x > knee) * (p - lin)
 
@@ -498,7 +630,9 @@ def recover_and_colour(
     all vectorisable.
     """
     d0, d1, d2, d3, d4, d5, d6 = pdec[0], pdec[1], pdec[2], pdec[3], pdec[4], pdec[5], pdec[6]
-    e0, e1, e2, e3, e4, e5, e6 = penc[0], penc[1], penc[2], penc[3], penc[4], penc[5], penc[6]
+    c0, c1, c2, c3, c4, c5 = penc[0, 0], penc[0, 1], penc[0, 2], penc[0, 3], penc[0, 4], penc[0, 5]
+    e0, e1, e2, e3, e4, e5 = penc[1, 0], penc[1, 1], penc[1, 2], penc[1, 3], penc[1, 4], penc[1, 5]
+    split = np.float32(ENCODE_SPLIT)
     knee_v = np.float32(0.04045)
     knee_l = np.float32(0.0031308)
     slope = np.float32(12.92)
@@ -543,7 +677,7 @@ def recover_and_colour(
             f[3 * x + 1] = min(max(m3 * l0 + m4 * l1 + m5 * l2, zero), one)
             f[3 * x + 2] = min(max(m6 * l0 + m7 * l1 + m8 * l2, zero), one)
         for i in range(w * 3):
-            ro[i] = np.uint8(np.int32(_encode(f[i], knee_l, slope, e0, e1, e2, e3, e4, e5, e6) * c255 + half))
+            ro[i] = np.uint8(np.int32(_encode(f[i], knee_l, slope, split, c0, c1, c2, c3, c4, c5, e0, e1, e2, e3, e4, e5) * c255 + half))
 
 
 @nb.njit(parallel=True, **_JIT_FAST)
