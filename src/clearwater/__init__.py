@@ -6,6 +6,7 @@
 (4, 6, 3)
 """
 
+from . import _threads  # noqa: F401  (first: sets numba's and OpenMP's environment before numba loads)
 from .api import DEFAULT_METHOD, enhance, methods
 from .io import ImageMeta, ImageReadError, ImageWriteError, read_image, read_image_with_meta, write_image
 

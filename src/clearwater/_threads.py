@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import os
+import sys
 
 import cv2
 
-__all__ = ["set_threads", "get_threads", "prefer_passive_omp_wait"]
+__all__ = ["set_threads", "get_threads", "prefer_passive_omp_wait", "prefer_wide_vectors"]
 
 
 def prefer_passive_omp_wait() -> None:
@@ -21,7 +22,32 @@ def prefer_passive_omp_wait() -> None:
     os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 
+def prefer_wide_vectors() -> None:
+    """On an AVX-512 CPU, let numba's loops use 512-bit vectors, unless the user chose
+    the target (``NUMBA_CPU_FEATURES`` or ``NUMBA_CPU_NAME``) or numba is loaded already.
+
+    LLVM tunes Intel's AVX-512 server cores (Skylake-SP to Emerald Rapids) to prefer
+    256-bit vectors (its ``prefer-256-bit`` feature), which halves the lanes of the
+    fused per-pixel kernels. Measured on the 2-core Emerald Rapids machine, rajesh2019 at
+    1080p with 2 threads, three alternated rounds of 30 frames: median 21.2-21.4 ->
+    18.0-19.3 ms, CPU 33.1-33.5 -> 27.4-29.5 ms. numba reads the variable once, when it
+    is first imported; the feature string is the host's, so the code still runs only
+    where it was compiled (numba's cache is keyed on it).
+    """
+    if "numba" in sys.modules or os.environ.get("NUMBA_CPU_FEATURES") or os.environ.get("NUMBA_CPU_NAME"):
+        return
+    try:
+        import llvmlite.binding as llvm
+
+        features = llvm.get_host_cpu_features().flatten()
+    except Exception:  # pragma: no cover - llvmlite comes with numba; without it nothing to tune
+        return
+    if "+avx512f" in features.split(","):
+        os.environ["NUMBA_CPU_FEATURES"] = features + ",-prefer-256-bit"
+
+
 prefer_passive_omp_wait()
+prefer_wide_vectors()
 
 
 def set_threads(n: int) -> int:
