@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import os
 import sys
+import threading
+from concurrent.futures import ThreadPoolExecutor
 
 import cv2
 
-__all__ = ["set_threads", "get_threads", "prefer_passive_omp_wait", "prefer_wide_vectors"]
+__all__ = ["set_threads", "get_threads", "helper_pool", "prefer_passive_omp_wait", "prefer_wide_vectors"]
 
 
 def prefer_passive_omp_wait() -> None:
@@ -73,3 +75,18 @@ def get_threads() -> tuple[int, int]:
     import numba
 
     return cv2.getNumThreads(), numba.get_num_threads()
+
+
+_pool: tuple[int, int, ThreadPoolExecutor] | None = None  # (process id, threads, pool)
+_pool_lock = threading.Lock()
+
+
+def helper_pool(n: int) -> ThreadPoolExecutor:
+    """At least ``n`` threads for the parts of one frame that run beside the calling
+    thread (the fast paths' kernels release the GIL): made once per process (a forked
+    child has none of its parent's threads), grown when more are asked for."""
+    global _pool
+    with _pool_lock:
+        if _pool is None or _pool[0] != os.getpid() or _pool[1] < n:
+            _pool = (os.getpid(), n, ThreadPoolExecutor(max_workers=n, thread_name_prefix="clearwater-helper"))
+        return _pool[2]

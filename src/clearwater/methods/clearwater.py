@@ -44,15 +44,13 @@ docs/default-method.md for the results.
 
 from __future__ import annotations
 
-import os
-import threading
-from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 import cv2
 import numba
 import numpy as np
 
+from .._threads import helper_pool
 from ..ops._clearwater_kernels import channel_means, compensated_planes, halve_u8_to_f32, render_kernel
 from ..ops.channel_compensation import compensate_channels, compensation_gains
 from ..ops.histogram_stretch import saturation_limits
@@ -194,20 +192,6 @@ def _render(image: np.ndarray, stats: dict, *, midtone: float = -0.075, contrast
     return out
 
 
-_pool: tuple[int, int, ThreadPoolExecutor] | None = None  # (process id, threads, pool)
-_pool_lock = threading.Lock()
-
-
-def _helpers(n: int) -> ThreadPoolExecutor:
-    """The threads that render the other bands: made once per process (a forked child
-    has none of its parent's threads), grown when more are asked for."""
-    global _pool
-    with _pool_lock:
-        if _pool is None or _pool[0] != os.getpid() or _pool[1] < n:
-            _pool = (os.getpid(), n, ThreadPoolExecutor(max_workers=n, thread_name_prefix="clearwater-render"))
-        return _pool[2]
-
-
 def _render_bands(src: np.ndarray, out: np.ndarray, gain: np.ndarray, use_gain: bool, coef: np.ndarray) -> None:
     """Run the kernel on bands of rows, one per numba thread (``numba.get_num_threads``).
 
@@ -223,7 +207,7 @@ def _render_bands(src: np.ndarray, out: np.ndarray, gain: np.ndarray, use_gain: 
         render_kernel(flat_src, flat_out, gain, use_gain, coef, 0, h)
         return
     edges = [h * k // bands for k in range(bands + 1)]
-    pool = _helpers(bands - 1)
+    pool = helper_pool(bands - 1)
     jobs = [pool.submit(render_kernel, flat_src[a:b], flat_out[a:b], gain, use_gain, coef, a, h)
             for a, b in zip(edges[:-2], edges[1:-1])]
     render_kernel(flat_src[edges[-2]:], flat_out[edges[-2]:], gain, use_gain, coef, edges[-2], h)

@@ -54,6 +54,7 @@ import cv2
 import numba
 import numpy as np
 
+from .._threads import helper_pool
 from ..ops import _fused
 from ..ops.block_pool import block_pool
 from ..ops.chromatic_adaptation import CATS, matrix_rgb_adaptation
@@ -275,8 +276,13 @@ def _grid_transmission(fmin: np.ndarray, atm: np.ndarray, kd: int, f: int, gh: i
     grid ``fmin`` (uint8, (ghd, gwd, 3)): the per-channel erosion over ``kd`` fine cells,
     ``min_c E_c / A_c``, area-pooled over ``f x f`` fine cells (erosion commutes with
     positive scaling and the channel minimum)."""
-    ghd, gwd = fmin.shape[:2]
-    eroded = _erode(np.ascontiguousarray(fmin), kd)
+    return _pooled_transmission(_erode(np.ascontiguousarray(fmin), kd), atm, f, gh, gw, omega)
+
+
+def _pooled_transmission(eroded: np.ndarray, atm: np.ndarray, f: int, gh: int, gw: int, omega: float) -> np.ndarray:
+    """The second half of :func:`_grid_transmission`, from the eroded fine grid (the
+    half that needs A)."""
+    ghd, gwd = eroded.shape[:2]
     pooled = np.empty(gh * gw, np.float32)
     inv_a = (1.0 / (255.0 * np.asarray(atm, dtype=np.float64))).astype(np.float32)
     _fused.block_mean_norm_min(eroded.reshape(-1), inv_a, ghd, gwd, f, gh, gw, pooled)
@@ -334,9 +340,15 @@ def _grid_estimate(frame: np.ndarray, p: dict, *, stretch: bool, want_white: boo
         stats["low"], stats["high"] = lo, hi
     n = max(1, int(ghd * gwd * float(p["top_fraction"])))
     mean_i = np.empty(3)  # the mean block means over the brightest cells of the grid dark channel
-    _fused.top_mean_blocks(_grid_dark(pmin, kd), bsum, _block_counts(h, w, s_d).reshape(-1), n, mean_i)
-    atm = np.maximum(np.clip(mean_i * gain + offset / 255.0, 0.0, 1.0), MIN_LIGHT)  # P's, 0..1
-    stats["atmospheric"] = atm
+
+    def light() -> None:
+        _fused.top_mean_blocks(_grid_dark(pmin, kd), bsum, _block_counts(h, w, s_d).reshape(-1), n, mean_i)
+
+    # A and the A-free half of the white's work are independent: with 2 threads, A is
+    # found beside the block means and the erosion (all three small, one-threaded)
+    job = helper_pool(1).submit(_one_thread, light) if want_white and numba.get_num_threads() >= 2 else None
+    if job is None:
+        light()
     if want_white:
         # the white is one mean over the frame: a grid WHITE_GRID times coarser than the
         # render's serves it (a quarter of the cells for the guided filter)
@@ -347,7 +359,13 @@ def _grid_estimate(frame: np.ndarray, p: dict, *, stretch: bool, want_white: boo
         gray = np.empty((gh, gw), np.float32)
         _fused.grid_means(np.ascontiguousarray(_sum_pool(psum, fw, gh, gw)).reshape(-1), _block_counts(h, w, sw).reshape(-1),
                           g32, o32, pmean.reshape(-1), gray.reshape(-1))
-        t = _grid_transmission(pmin, atm, kd, fw, gh, gw, p["omega"])
+        eroded = _erode(np.ascontiguousarray(pmin), kd)
+        if job is not None:
+            job.result()
+    atm = np.maximum(np.clip(mean_i * gain + offset / 255.0, 0.0, 1.0), MIN_LIGHT)  # P's, 0..1
+    stats["atmospheric"] = atm
+    if want_white:
+        t = _pooled_transmission(eroded, atm, fw, gh, gw, p["omega"])
         a, b = _grid_guided_coefficients(gray, t, max(1, round(p["radius"] / sw)), p["eps"])
         j = np.empty((gh * gw, 3), np.float32)
         means = np.empty(3)
@@ -364,6 +382,40 @@ def _grid_estimate(frame: np.ndarray, p: dict, *, stretch: bool, want_white: boo
 
 
 def _grid_guided_coefficients(gray: np.ndarray, t: np.ndarray, radius: int, eps: float) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_guided_rows` over the whole grid, as two halves of rows when the grid has
+    at least ``8 radius`` rows: each half with the ``2 radius`` rows beyond it that its
+    two box filters read, the rows it does not own dropped. With 2 threads the halves run
+    at once (1080p: the one-threaded OpenCV box filters were the largest serial step of
+    the render); with 1, one after the other, so that the output does not depend on the
+    thread count (a box filter's running sums start at the top of its input)."""
+    gh = gray.shape[0]
+    r = int(radius)
+    if gh < 8 * r:
+        return _guided_rows(gray, t, r, eps)
+    m, halo = gh // 2, 2 * r
+    args_top = (gray[: m + halo], t[: m + halo], r, eps)
+    args_bottom = (gray[m - halo :], t[m - halo :], r, eps)
+    if numba.get_num_threads() >= 2:
+        job = helper_pool(1).submit(_one_thread, _guided_rows, *args_top)
+        bottom = _one_thread(_guided_rows, *args_bottom)
+        top = job.result()
+    else:
+        top, bottom = _guided_rows(*args_top), _guided_rows(*args_bottom)
+    return (np.concatenate([top[0][:m], bottom[0][halo:]]), np.concatenate([top[1][:m], bottom[1][halo:]]))
+
+
+def _one_thread(fn, *args):
+    """``fn(*args)`` with numba's kernels on one thread (the thread count is per thread;
+    two halves at once each take one core)."""
+    n = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        return fn(*args)
+    finally:
+        numba.set_num_threads(n)
+
+
+def _guided_rows(gray: np.ndarray, t: np.ndarray, radius: int, eps: float) -> tuple[np.ndarray, np.ndarray]:
     """:func:`~clearwater.ops.guided_filter.guided_filter_coefficients` on the float32
     grid with two OpenCV box filters (4 and 2 channels) instead of six, the arithmetic
     in two small kernels: the same window means (clipped windows, He's
