@@ -20,7 +20,7 @@ from clearwater.ops import _fused
 
 
 def _t(fn, reps):
-    """(median wall ms, median process CPU ms): on a busy machine the CPU time of a
+    """(median wall ms, median process CPU ms, min wall ms): on a busy machine the CPU time of a
     one-thread run is the better estimate of its unloaded wall time."""
     fn()
     wall, cpu = [], []
@@ -29,7 +29,7 @@ def _t(fn, reps):
         fn()
         wall.append(time.perf_counter() - t)
         cpu.append(time.process_time() - c)
-    return 1000 * statistics.median(wall), 1000 * statistics.median(cpu)
+    return 1000 * statistics.median(wall), 1000 * statistics.median(cpu), 1000 * min(wall)
 
 
 def main() -> None:
@@ -72,11 +72,11 @@ def main() -> None:
         "  histogram3 (clip_percent>0)": lambda: R._histogram_limits(img, 0.5),
         "  stretch+blur+sharpen+pool (fused)": lambda: _fused.stretch_sharpen_pool(
             img.reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd, grow, orow, taps, np.float32(0.8), np.float32(5.0), graysum, bmin,
-            min(ghd, 4 * a.threads)),
+            graysum.copy(), min(ghd, 4 * a.threads)),
         "  (chain) stretch (affine_u8)": lambda: R._stretch_u8(img, st["low"], st["high"]),
         "  (chain) blur (sepFilter2D)": lambda: cv2.sepFilter2D(src, -1, R._gaussian_taps(p["sigma"]), R._gaussian_taps(p["sigma"]), borderType=cv2.BORDER_REFLECT_101),
         "  (chain) sharpen_and_pool": lambda: _fused.sharpen_and_pool(src.reshape(-1), blur.reshape(-1), dst.reshape(-1), h, w, s_d,
-                                                              ghd, gwd, np.float32(0.8), np.float32(5.0), True, graysum, bmin),
+                                                              ghd, gwd, np.float32(0.8), np.float32(5.0), True, graysum, bmin, graysum.copy()),
         "  grid transmission": lambda: R._grid_transmission(fmin, atm, kd, f, gh, gw, 0.95),
         "  grid guided filter": lambda: R._grid_guided_coefficients(gray, gray, 15, 1e-4),
         "  recover_and_colour": lambda: _fused.recover_and_colour(dst.reshape(-1), out.reshape(-1), h, w, gw, ga, gb, ry0, ry1, rwy,
@@ -85,10 +85,10 @@ def main() -> None:
                                                                cx0, cx1, cwx, atm, np.float32(0.1)),
         "  copy of the frame": lambda: img.copy(),
     }
-    print(f"{w}x{h}, {a.threads} thread(s), grid {s}                wall ms     CPU ms")
+    print(f"{w}x{h}, {a.threads} thread(s), grid {s}                wall ms     CPU ms     min ms")
     for name, fn in stages.items():
-        wall, cpu = _t(fn, a.reps)
-        print(f"{name:<36} {wall:10.2f} {cpu:10.2f}")
+        wall, cpu, mn = _t(fn, a.reps)
+        print(f"{name:<36} {wall:10.2f} {cpu:10.2f} {mn:10.2f}")
 
 
 if __name__ == "__main__":

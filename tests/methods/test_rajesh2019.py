@@ -52,10 +52,22 @@ def test_rajesh2019_fast_path_within_40db_of_reference_on_real_images(real_image
 
 
 def test_rajesh2019_coarse_grid_of_1080p_still_within_40db(real_images):
-    # At 1080p the automatic grid is 4; check that grid on the 720p OceanDark frames.
+    # At 1080p the automatic grid is 8; check that grid on the 720p OceanDark frames,
+    # where it is half as fine again relative to the frame (1080p would take 12)
     for name, img in real_images:
         if name.startswith("oceandark"):
-            assert _fast_vs_reference("rajesh2019", img, grid=4) >= MIN_PSNR_DB, name
+            assert _fast_vs_reference("rajesh2019", img, grid=8) >= MIN_PSNR_DB, name
+
+
+@pytest.mark.parametrize("method", ["rajesh2019", "rajesh2019-clahe", "dcp"])
+def test_large_high_contrast_frames_within_40db(datasets, method):
+    # colour charts above water, up to 2208x1474 (grid 5): bright, A = 1, sharp edges
+    # within each grid cell. With block means alone as the guide's statistics the grid
+    # guided filter missed the variance inside the cells and rajesh2019 fell to
+    # 39.7 dB, rajesh2019-clahe to 36.7 on one of them
+    for path in _pick(datasets, "colorboard_lcm/color_board_above_water", 4):
+        score = _fast_vs_reference(method, read_image(path))
+        assert score >= MIN_PSNR_DB, f"{method} on {path.name}: {score:.2f} dB"
 
 
 @pytest.mark.parametrize("method", ["rajesh2019-clahe", "colour-correction"])
@@ -137,7 +149,7 @@ def test_thesis_clahe_clip_on_opencv_scale():
 
 
 def test_grid_rules():
-    assert [grid_factor(h) for h in (100, 400, 720, 1080, 2160, 4320)] == [1, 1, 2, 4, 8, 8]
+    assert [grid_factor(h) for h in (100, 400, 720, 1080, 2160, 4320)] == [1, 3, 5, 8, 12, 12]
     assert grid_factor(1080, 3) == 3
     assert [grid_patch(15, s) for s in (1, 2, 4, 8)] == [15, 7, 3, 1]
 
@@ -209,7 +221,7 @@ def test_grid_guided_coefficients_match_the_guided_filter_op():
 def test_dark_grid_is_half_the_guided_filter_grid():
     from clearwater.methods.rajesh2019 import dark_grid_factor
 
-    assert [dark_grid_factor(s) for s in (1, 2, 3, 4, 8)] == [1, 1, 1, 2, 4]
+    assert [dark_grid_factor(s) for s in (1, 2, 3, 4, 6, 8, 9, 12, 16)] == [1, 1, 1, 2, 2, 2, 3, 3, 2]
 
 
 def test_fast_atmospheric_light_equals_the_shared_grid_definition(real_images):

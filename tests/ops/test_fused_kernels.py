@@ -41,25 +41,63 @@ def test_sharpen_and_pool_matches_unsharp_formula():
     blur = cv2.GaussianBlur(src, (k, k), 1.0)
     dst = np.empty_like(src)
     graysum = np.empty(GH * GW, np.float32)
+    gray2sum = np.empty(GH * GW, np.float32)
     bmin = np.empty(GH * GW * 3, np.uint8)
     _fused.sharpen_and_pool(src.reshape(-1), blur.reshape(-1), dst.reshape(-1), H, W, S, GH, GW, np.float32(0.8),
-                            np.float32(5.0), True, graysum, bmin)
+                            np.float32(5.0), True, graysum, bmin, gray2sum)
     d = src.astype(np.float64) - blur
     sharp = np.clip(np.rint(src + np.where(np.abs(d) >= 5, 0.8 * d, 0.0)), 0, 255)
     assert np.abs(dst - sharp).max() <= 1  # float32 vs float64 rounding at .5
     assert (dst != sharp).mean() < 0.01
-    luma = (dst.astype(np.float64) @ [0.299, 0.587, 0.114])[..., None]
-    np.testing.assert_allclose(graysum.reshape(GH, GW), _block_reduce(luma, np.sum)[..., 0], rtol=1e-5)
-    np.testing.assert_array_equal(bmin.reshape(GH, GW, 3), _block_reduce(dst, np.min))
+    _assert_block_statistics(dst, graysum, gray2sum, bmin)
+
+
+def _assert_block_statistics(img, graysum, gray2sum, bmin, s=S):
+    """The grid statistics of the render's first pass, against block reductions of its output."""
+    gh, gw = -(-img.shape[0] // s), -(-img.shape[1] // s)
+    luma = (img.astype(np.float64) @ [0.299, 0.587, 0.114])[..., None]
+    np.testing.assert_allclose(graysum.reshape(gh, gw), _block_reduce(luma, np.sum, s)[..., 0], rtol=1e-5)
+    np.testing.assert_allclose(gray2sum.reshape(gh, gw), _block_reduce(luma**2, np.sum, s)[..., 0], rtol=1e-5)
+    np.testing.assert_array_equal(bmin.reshape(gh, gw, 3), _block_reduce(img, np.min, s))
+
+
+@pytest.mark.parametrize("s", [1, 2, 4])
+def test_stretch_sharpen_pool_is_the_unsharp_mask_of_the_float_stretch(s):
+    img = _frame()
+    gain = np.array([1.7, 1.2, 2.5])
+    offset = np.array([-30.0, 4.0, -80.0])  # clips at both ends in the third channel
+    p = np.clip(img * gain + offset, 0, 255)  # Eq. 6.1 on 0..255, not rounded (as the reference)
+    taps = cv2.getGaussianKernel(gaussian_ksize(1.0), 1.0).astype(np.float32).reshape(-1)
+    assert taps.shape[0] == _fused.FUSED_BLUR_TAPS
+    blur = cv2.GaussianBlur(p, (7, 7), 1.0, borderType=cv2.BORDER_REFLECT_101)
+    d = p - blur
+    sharp = np.clip(np.floor(p + np.where(np.abs(d) >= 5, 0.8 * d, 0.0) + 0.5), 0, 255)  # the kernels round half up
+    gh, gw = -(-H // s), -(-W // s)
+    outs = []
+    for nbands in (1, 3, gh):  # bands recompute their border rows: any split, the same output
+        dst = np.empty_like(img)
+        graysum = np.empty(gh * gw, np.float32)
+        gray2sum = np.empty(gh * gw, np.float32)
+        bmin = np.empty(gh * gw * 3, np.uint8)
+        _fused.stretch_sharpen_pool(img.reshape(-1), dst.reshape(-1), H, W, s, gh, gw, np.tile(gain.astype(np.float32), W),
+                                    np.tile(offset.astype(np.float32), W), taps, np.float32(0.8), np.float32(5.0),
+                                    graysum, bmin, gray2sum, nbands)
+        assert np.abs(dst.astype(int) - sharp).max() <= 1  # float32 against float64 at the rounding and the gate
+        assert (dst != sharp).mean() < 0.01
+        _assert_block_statistics(dst, graysum, gray2sum, bmin, s)
+        outs.append(dst)
+    np.testing.assert_array_equal(outs[0], outs[1])
+    np.testing.assert_array_equal(outs[0], outs[2])
 
 
 def test_sharpen_and_pool_without_sharpening_pools_the_input():
     src = _frame()
     graysum = np.empty(GH * GW, np.float32)
+    gray2sum = np.empty(GH * GW, np.float32)
     bmin = np.empty(GH * GW * 3, np.uint8)
     _fused.sharpen_and_pool(src.reshape(-1), src.reshape(-1), src.reshape(-1), H, W, S, GH, GW, np.float32(0.8),
-                            np.float32(5.0), False, graysum, bmin)
-    np.testing.assert_array_equal(bmin.reshape(GH, GW, 3), _block_reduce(src, np.min))
+                            np.float32(5.0), False, graysum, bmin, gray2sum)
+    _assert_block_statistics(src, graysum, gray2sum, bmin)
 
 
 @pytest.mark.parametrize("s", [1, 2, 4, 16])

@@ -36,9 +36,9 @@ Two paths compute the same method:
 - ``reference``: float64 at full resolution (A on the grid, as defined above), plain
   numpy/OpenCV calls of :mod:`clearwater.ops`;
 - ``estimate`` + ``render``: the fast path. uint8 at full resolution; the dark
-  channel on the ``s_d`` grid, the transmission and guided-filter coefficients on a
-  grid ``s = 2 s_d`` times smaller (MIN-pooled dark channel, area-pooled to ``s``;
-  fast guided filter, He and Sun 2015); the colour
+  channel on the ``s_d`` grid, the transmission and guided-filter coefficients on the
+  coarser grid ``s`` (MIN-pooled dark channel, area-pooled to ``s``; fast guided
+  filter, He and Sun 2015, with the guide's variance inside each cell kept); the colour
   chain sRGB -> linear -> XYZ -> LMS -> adaptation -> XYZ -> linear -> sRGB folded
   into one 3x3 on linear light, applied with the recovery in one fused pass
   (:mod:`clearwater.ops._fused`). Tested to >= 40 dB PSNR against ``reference``.
@@ -104,7 +104,7 @@ P_DCP = (
     Param("radius", 60, "guided filter radius in pixels", int, 1, 500),
     Param("eps", 1e-4, "guided filter regularisation (0..1 guide)", float, 1e-8, 1.0),
     Param("top_fraction", 0.001, "fraction of the brightest dark-channel pixels that give A", float, 1e-5, 0.1),
-    Param("grid", 0, "DCP grid factor s (0 = auto, H // 256 clipped to 1..8): A on the grid in both paths, the fast transmission too", int, 0, 16),
+    Param("grid", 0, "DCP grid factor s (0 = auto, H // 128 clipped to 1..8): A on the grid in both paths, the fast transmission too", int, 0, 16),
 )
 P_WHITE = (
     Param("white", "gray-world", "white estimate the adaptation starts from", str, choices=WHITE_METHODS),
@@ -140,8 +140,12 @@ def _buffer(name: str, shape: tuple[int, ...], dtype) -> np.ndarray:
 
 
 def grid_factor(height: int, grid: int = 0) -> int:
-    """The DCP grid factor: ``grid`` if given, else ``H // 256`` clipped to 1..8."""
-    return int(grid) if grid > 0 else max(1, min(8, int(height) // 256))
+    """The DCP grid factor: ``grid`` if given, else ``H // 128`` clipped to 1..12 (8 at
+    1080p, 12 at 4K, 5 at 720p, 3 at the thesis' 600x400). It was ``H // 256`` (1..8):
+    with the guide's variance inside each cell kept (:func:`_fast_dehaze`) the coarser
+    grid stays within 43.5-57 dB of the reference on 39 real images from every dataset
+    folder (1080p colour charts: the same as grid 4) and takes 3 ms less at 1080p."""
+    return int(grid) if grid > 0 else max(1, min(12, int(height) // 128))
 
 
 def grid_patch(patch: int, s: int) -> int:
@@ -158,13 +162,18 @@ WHITE_GRID = 2
 
 
 def dark_grid_factor(s: int) -> int:
-    """The finer grid of the dark channel inside the guided-filter grid ``s``: ``s / 2``
-    for even ``s``, else 1 (full resolution). The dark channel is MIN-pooled onto it,
-    eroded there, and area-pooled by ``f = s / s_d`` onto the coarse grid: min-pooling
-    straight onto the coarse grid biased the transmission low (a 12 px square aligned
-    to 4 px blocks for He's centred 15 px one) and lost 5 dB against the reference on
-    lamp-lit frames; the two levels reach 44-47 dB."""
-    return s // 2 if s % 2 == 0 else 1
+    """The finer grid of the dark channel inside the guided-filter grid ``s``: 3 for a
+    multiple of 3 from 9 (5 cells of 3 px: He's 15 px patch exactly), else 2 for an
+    even ``s >= 4`` (7 cells of 2 px), else 1 (full resolution). The dark channel is
+    MIN-pooled onto it, eroded there (:func:`grid_patch`), and
+    area-pooled by ``f = s / s_d`` onto the coarse grid: min-pooling straight onto the
+    coarse grid biased the transmission low (a 12 px square aligned to 4 px blocks for
+    He's centred 15 px one) and lost 5 dB against the reference on lamp-lit frames.
+    (``s / 2`` before: at grid 8 that is the same 12 px square on 4 px blocks; on 4K
+    frames upscaled from real ones, 34-37 dB; now 48-50 at the automatic grid 12.)"""
+    if s % 3 == 0 and s >= 9:
+        return 3
+    return 2 if s % 2 == 0 and s >= 4 else 1
 
 
 def _sum_pool(x: np.ndarray, f: int, gh: int, gw: int) -> np.ndarray:
@@ -381,20 +390,26 @@ def _grid_estimate(frame: np.ndarray, p: dict, *, stretch: bool, want_white: boo
     return stats
 
 
-def _grid_guided_coefficients(gray: np.ndarray, t: np.ndarray, radius: int, eps: float) -> tuple[np.ndarray, np.ndarray]:
+def _grid_guided_coefficients(gray: np.ndarray, t: np.ndarray, radius: int, eps: float,
+                               gray2: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """:func:`_guided_rows` over the whole grid, as two halves of rows when the grid has
     at least ``8 radius`` rows: each half with the ``2 radius`` rows beyond it that its
     two box filters read, the rows it does not own dropped. With 2 threads the halves run
     at once (1080p: the one-threaded OpenCV box filters were the largest serial step of
     the render); with 1, one after the other, so that the output does not depend on the
-    thread count (a box filter's running sums start at the top of its input)."""
+    thread count (a box filter's running sums start at the top of its input).
+
+    ``gray2``: the mean of the squared guide over each cell (default ``gray**2``, a guide
+    without structure finer than the grid)."""
     gh = gray.shape[0]
     r = int(radius)
+    if gray2 is None:
+        gray2 = np.square(gray, dtype=np.float32)
     if gh < 8 * r:
-        return _guided_rows(gray, t, r, eps)
+        return _guided_rows(gray, gray2, t, r, eps)
     m, halo = gh // 2, 2 * r
-    args_top = (gray[: m + halo], t[: m + halo], r, eps)
-    args_bottom = (gray[m - halo :], t[m - halo :], r, eps)
+    args_top = (gray[: m + halo], gray2[: m + halo], t[: m + halo], r, eps)
+    args_bottom = (gray[m - halo :], gray2[m - halo :], t[m - halo :], r, eps)
     if numba.get_num_threads() >= 2:
         job = helper_pool(1).submit(_one_thread, _guided_rows, *args_top)
         bottom = _one_thread(_guided_rows, *args_bottom)
@@ -415,7 +430,7 @@ def _one_thread(fn, *args):
         numba.set_num_threads(n)
 
 
-def _guided_rows(gray: np.ndarray, t: np.ndarray, radius: int, eps: float) -> tuple[np.ndarray, np.ndarray]:
+def _guided_rows(gray: np.ndarray, gray2: np.ndarray, t: np.ndarray, radius: int, eps: float) -> tuple[np.ndarray, np.ndarray]:
     """:func:`~clearwater.ops.guided_filter.guided_filter_coefficients` on the float32
     grid with two OpenCV box filters (4 and 2 channels) instead of six, the arithmetic
     in two small kernels: the same window means (clipped windows, He's
@@ -427,8 +442,8 @@ def _guided_rows(gray: np.ndarray, t: np.ndarray, radius: int, eps: float) -> tu
     k = (2 * r + 1, 2 * r + 1)
     counts = _window_counts(gh, gw, r, np.dtype(np.float32).str).reshape(-1)
     stack = np.empty((gh, gw, 4), np.float32)
-    _fused.gf_stack(np.ascontiguousarray(gray, np.float32).reshape(-1), np.ascontiguousarray(t, np.float32).reshape(-1),
-                    stack.reshape(-1))
+    _fused.gf_stack(np.ascontiguousarray(gray, np.float32).reshape(-1), np.ascontiguousarray(gray2, np.float32).reshape(-1),
+                    np.ascontiguousarray(t, np.float32).reshape(-1), stack.reshape(-1))
     sums = cv2.boxFilter(stack, -1, k, normalize=False, borderType=cv2.BORDER_CONSTANT)
     ab = np.empty((gh, gw, 2), np.float32)
     _fused.gf_coefficients(sums.reshape(-1), counts, np.float32(eps), ab.reshape(-1))
@@ -458,6 +473,7 @@ def _fast_dehaze(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool, shar
     s, gh, gw, s_d, ghd, gwd, kd, f = _grids(h, w, p)
     atm = np.maximum(np.asarray(stats["atmospheric"], dtype=np.float64), MIN_LIGHT)
     graysum = np.empty(ghd * gwd, np.float32)
+    gray2sum = np.empty(ghd * gwd, np.float32)
     smin = np.empty(ghd * gwd * 3, np.uint8)
     amount, threshold = np.float32(p.get("amount", 0.0)), np.float32(p.get("threshold", 0.0))
     taps = _gaussian_taps(float(p["sigma"])).reshape(-1) if sharpen else None
@@ -469,7 +485,7 @@ def _fast_dehaze(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool, shar
         _fused.stretch_sharpen_pool(
             np.ascontiguousarray(frame).reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd,
             np.tile(gain.astype(np.float32), w), np.tile(offset.astype(np.float32), w), taps, amount, threshold,
-            graysum, smin, min(ghd, 4 * numba.get_num_threads()),
+            graysum, smin, gray2sum, min(ghd, 4 * numba.get_num_threads()),
         )
     else:
         src = _stretch_u8(frame, stats["low"], stats["high"], _buffer("rgb_a", frame.shape, np.uint8)) if stretch else frame
@@ -482,10 +498,17 @@ def _fast_dehaze(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool, shar
             blur = dst = src
         _fused.sharpen_and_pool(
             src.reshape(-1), blur.reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd, amount, threshold, sharpen, graysum, smin,
+            gray2sum,
         )
-    gray = (_sum_pool(graysum.reshape(ghd, gwd), f, gh, gw) / _block_counts(h, w, s)[..., 0]).astype(np.float32)
+    counts = _block_counts(h, w, s)[..., 0]  # pixels per block times 255
+    gray = (_sum_pool(graysum.reshape(ghd, gwd), f, gh, gw) / counts).astype(np.float32)
+    # the block means of the squared luma: the guide's variance inside a block, lost by
+    # the block means alone, enters var(I) of the guided filter (as at full resolution).
+    # Without it a lamp-lit or high-contrast frame lost up to 15 dB against the reference
+    # (an above-water colour chart: 39.7 dB; with it 54.3)
+    gray2 = (_sum_pool(gray2sum.reshape(ghd, gwd), f, gh, gw) / (counts * 255.0)).astype(np.float32)
     t = _grid_transmission(smin.reshape(ghd, gwd, 3), atm, kd, f, gh, gw, p["omega"])
-    a, b = _grid_guided_coefficients(gray.reshape(gh, gw), t, max(1, round(p["radius"] / s)), p["eps"])
+    a, b = _grid_guided_coefficients(gray.reshape(gh, gw), t, max(1, round(p["radius"] / s)), p["eps"], gray2.reshape(gh, gw))
     ry0, ry1, rwy, cx0, cx1, cwx = _grid_taps(h, w, s)
     out = np.empty_like(frame)
     grid_args = (

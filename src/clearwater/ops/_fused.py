@@ -212,10 +212,11 @@ def block_stats(img, h, w, s, gh, gw, bmin, bmax, bsum):  # pragma: no cover - c
 
 
 @nb.njit(**_JIT_FAST)
-def _pool_block_row(rowmin, rowsum, w, s, gw, bmin_row, graysum_row, scratch8, scratch16, sums):  # pragma: no cover - compiled
+def _pool_block_row(rowmin, rowsum, rowsq, w, s, gw, bmin_row, graysum_row, gray2_row, scratch8, scratch16, sums):  # pragma: no cover
     """One row of grid blocks from per-column accumulators over the block's rows: the
-    per-channel minimum (``bmin_row``, 3 gw uint8) and the luma of the per-channel sums
-    (``graysum_row``, gw float32; the sums are exact in uint16 for ``s <= 16``).
+    per-channel minimum (``bmin_row``, 3 gw uint8), the luma of the per-channel sums
+    (``graysum_row``, gw float32; the sums are exact in uint16 for ``s <= 16``) and the
+    sum of the squared luma (``gray2_row``, from the per-column ``rowsq``).
     Scratch from the caller: ``scratch8`` (2, 3 w) uint8, ``scratch16`` (2, 3 w) uint16,
     ``sums`` (3 gw) uint16 (allocating them per block row cost 0.5 ms a 1080p frame)."""
     u1, u2, u3 = np.uint64(1), np.uint64(2), np.uint64(3)
@@ -224,17 +225,49 @@ def _pool_block_row(rowmin, rowsum, w, s, gw, bmin_row, graysum_row, scratch8, s
     for gj in range(gw):
         q = np.uint64(gj) * u3
         graysum_row[gj] = _LR * np.float32(sums[q]) + _LG * np.float32(sums[q + u1]) + _LB * np.float32(sums[q + u2])
+    _pool_plane(rowsq, w, s, gray2_row)
+
+
+@nb.njit(**_JIT_FAST)
+def _pool_plane(acc, w, s, out):  # pragma: no cover - compiled
+    """``out[j]`` = the sum of ``acc`` over columns ``j*s .. j*s+s-1`` (one channel; the
+    last block may be narrower). One strided pass per column offset: the loop over the
+    blocks vectorises (a short loop per block cost 2 ms a 1080p frame)."""
+    nf = w // s
+    us = np.uint64(s)
+    for j in range(nf):
+        out[j] = acc[np.uint64(j) * us]
+    for k in range(1, s):
+        uk = np.uint64(k)
+        for j in range(nf):
+            out[j] += acc[np.uint64(j) * us + uk]
+    if nf * s < w:
+        v = np.float32(0.0)
+        for x in range(nf * s, w):
+            v += acc[x]
+        out[nf] = v
+
+
+@nb.njit(inline="always", **_JIT_FAST)
+def _add_luma_squares(row, w, rowsq):  # pragma: no cover - compiled
+    """``rowsq[x] += luma(row pixel x)^2`` (0..255 scale) for an interleaved uint8 row."""
+    for x in range(w):
+        g = _LR * np.float32(row[3 * x]) + _LG * np.float32(row[3 * x + 1]) + _LB * np.float32(row[3 * x + 2])
+        rowsq[x] += g * g
 
 
 @nb.njit(parallel=True, **_JIT_FAST)
-def sharpen_and_pool(src, blur, dst, h, w, s, gh, gw, amount, threshold, sharpen, graysum, bmin):  # pragma: no cover
+def sharpen_and_pool(src, blur, dst, h, w, s, gh, gw, amount, threshold, sharpen, graysum, bmin, gray2sum):  # pragma: no cover
     """Unsharp combine and pooling onto the grid in one pass.
 
     ``S = clip(rint(P + amount (P - B)))`` where ``|P - B| >= threshold`` else ``P``
     (written to ``dst``); when ``sharpen`` is False, ``S = P`` and nothing is written.
     Per block, ``graysum`` gets the sum of the luma of ``S`` (0..255 scale: pooled, it
-    gives the subsampled guide of the fast guided filter) and ``bmin`` (uint8, gh*gw*3)
-    the minimum of each channel of ``S`` (the min-pooled input of the grid dark channel).
+    gives the subsampled guide of the fast guided filter), ``gray2sum`` the sum of its
+    square (the guide's variance inside a block, which block means lose: with it the
+    grid guided filter's ``var(I)`` is the full-resolution one) and ``bmin`` (uint8,
+    gh*gw*3) the minimum of each channel of ``S`` (the min-pooled input of the grid dark
+    channel).
     """
     half = np.float32(0.5)
     lo = np.float32(0.0)
@@ -247,6 +280,7 @@ def sharpen_and_pool(src, blur, dst, h, w, s, gh, gw, amount, threshold, sharpen
         # per-block reductions: they vectorise; a per-pixel loop did not
         rowsum = np.zeros(n3, np.uint16)  # integer sums of uint8: they vectorise twice as wide
         rowmin = np.full(n3, 255, np.uint8)
+        rowsq = np.zeros(w, np.float32)
         for y in range(y0, y1):
             rs = src[y * n3 : (y + 1) * n3]
             rbl = blur[y * n3 : (y + 1) * n3]
@@ -261,13 +295,15 @@ def sharpen_and_pool(src, blur, dst, h, w, s, gh, gw, amount, threshold, sharpen
                     rd[i] = u
                     rowsum[i] += np.uint16(u)
                     rowmin[i] = min(rowmin[i], u)
+                _add_luma_squares(rd, w, rowsq)
             else:
                 for i in range(n3):
                     u = rs[i]
                     rowsum[i] += np.uint16(u)
                     rowmin[i] = min(rowmin[i], u)
-        _pool_block_row(rowmin, rowsum, w, s, gw, bmin[gi * gw * 3 : (gi + 1) * gw * 3], graysum[gi * gw : (gi + 1) * gw],
-                        np.empty((2, n3), np.uint8), np.empty((2, n3), np.uint16), np.empty(gw * 3, np.uint16))
+                _add_luma_squares(rs, w, rowsq)
+        _pool_block_row(rowmin, rowsum, rowsq, w, s, gw, bmin[gi * gw * 3 : (gi + 1) * gw * 3], graysum[gi * gw : (gi + 1) * gw],
+                        gray2sum[gi * gw : (gi + 1) * gw], np.empty((2, n3), np.uint8), np.empty((2, n3), np.uint16), np.empty(gw * 3, np.uint16))
 
 
 @nb.njit(**_JIT_FAST)
@@ -297,7 +333,7 @@ FUSED_BLUR_TAPS = 7
 
 
 @nb.njit(parallel=True, **_JIT_FAST)
-def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, grow, orow, taps, amount, threshold, graysum, bmin, nbands):  # pragma: no cover
+def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, grow, orow, taps, amount, threshold, graysum, bmin, gray2sum, nbands):  # pragma: no cover
     """Eq. 6.1 stretch, Gaussian blur, unsharp combine and pooling onto the grid, in one
     read of the frame and one write of ``S``.
 
@@ -330,6 +366,7 @@ def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, grow, orow, taps, amount, th
         vp = np.empty(n3 + 18, np.float32)  # the vertical pass, 3 reflected pixels each side
         rowsum = np.zeros(n3, np.uint16)
         rowmin = np.full(n3, 255, np.uint8)
+        rowsq = np.zeros(w, np.float32)
         scratch8 = np.empty((2, n3), np.uint8)
         scratch16 = np.empty((2, n3), np.uint16)
         sums = np.empty(gw * 3, np.uint16)
@@ -375,12 +412,14 @@ def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, grow, orow, taps, amount, th
                 rd[i] = u
                 rowsum[i] += np.uint16(u)
                 rowmin[i] = min(rowmin[i], u)
+            _add_luma_squares(rd, w, rowsq)
             if (y + 1) % s == 0 or y == h - 1:  # the last row of grid row y // s
                 gi = y // s
-                _pool_block_row(rowmin, rowsum, w, s, gw, bmin[gi * gw * 3 : (gi + 1) * gw * 3], graysum[gi * gw : (gi + 1) * gw],
-                                scratch8, scratch16, sums)
+                _pool_block_row(rowmin, rowsum, rowsq, w, s, gw, bmin[gi * gw * 3 : (gi + 1) * gw * 3], graysum[gi * gw : (gi + 1) * gw],
+                                gray2sum[gi * gw : (gi + 1) * gw], scratch8, scratch16, sums)
                 rowsum[:] = 0
                 rowmin[:] = 255
+                rowsq[:] = 0
 
 
 @nb.njit(parallel=True, **_JIT_FAST)
@@ -511,17 +550,18 @@ def grid_means(sums, counts, gain, offset, pmean, gray):  # pragma: no cover - c
 
 
 @nb.njit(parallel=True, **_JIT_FAST)
-def gf_stack(guide, src, out):  # pragma: no cover - compiled
-    """``out`` (n, 4) float32 = ``(I, p, I*I, I*p)`` per element of the flat ``guide`` I
-    and ``src`` p: the four inputs of the guided filter's box means as one 4-channel
-    image, so that one OpenCV box filter computes them all."""
+def gf_stack(guide, guide2, src, out):  # pragma: no cover - compiled
+    """``out`` (n, 4) float32 = ``(I, p, I2, I*p)`` per element of the flat ``guide`` I,
+    ``guide2`` I2 (the mean of the squared guide over each cell; ``I*I`` for a guide with
+    no finer structure) and ``src`` p: the four inputs of the guided filter's box means
+    as one 4-channel image, so that one OpenCV box filter computes them all."""
     for q in nb.prange(guide.shape[0]):
         g = guide[q]
         v = src[q]
         o = out[4 * q : 4 * q + 4]
         o[0] = g
         o[1] = v
-        o[2] = g * g
+        o[2] = guide2[q]
         o[3] = g * v
 
 
