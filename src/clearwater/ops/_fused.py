@@ -327,6 +327,43 @@ def _reflect101(i, n):  # pragma: no cover - compiled
     return i
 
 
+@nb.njit(**_JIT_FAST)
+def _pool_2x2(r0, r1, two_rows, w, gw, bmin_row, graysum_row, gray2_row):  # pragma: no cover - compiled
+    """The block statistics of :func:`_pool_block_row` for 2 x 2 blocks straight from
+    the block's two interleaved uint8 rows ``r0``, ``r1`` (a last block of one row:
+    ``two_rows`` False, ``r1`` = ``r0``, each statistic over that row only): no
+    per-column accumulators to update on every row (the fused first pass at 1080p, one
+    thread: 8.6 -> 6.9 ms, alternated in one process)."""
+    u1, u2, u3, u4, u5, u6 = np.uint64(1), np.uint64(2), np.uint64(3), np.uint64(4), np.uint64(5), np.uint64(6)
+    keep = np.float32(1.0) if two_rows else np.float32(0.0)
+    nf = w // 2
+    for j in range(nf):
+        uj = np.uint64(j)
+        q = uj * u6
+        o = uj * u3
+        a0, a1, a2 = np.float32(r0[q]), np.float32(r0[q + u1]), np.float32(r0[q + u2])
+        b0, b1, b2 = np.float32(r0[q + u3]), np.float32(r0[q + u4]), np.float32(r0[q + u5])
+        c0, c1, c2 = np.float32(r1[q]), np.float32(r1[q + u1]), np.float32(r1[q + u2])
+        d0, d1, d2 = np.float32(r1[q + u3]), np.float32(r1[q + u4]), np.float32(r1[q + u5])
+        bmin_row[o] = np.uint8(min(min(a0, b0), min(c0, d0)))
+        bmin_row[o + u1] = np.uint8(min(min(a1, b1), min(c1, d1)))
+        bmin_row[o + u2] = np.uint8(min(min(a2, b2), min(c2, d2)))
+        ga = _LR * a0 + _LG * a1 + _LB * a2
+        gb = _LR * b0 + _LG * b1 + _LB * b2
+        gc = _LR * c0 + _LG * c1 + _LB * c2
+        gd = _LR * d0 + _LG * d1 + _LB * d2
+        graysum_row[j] = ga + gb + keep * (gc + gd)
+        gray2_row[j] = ga * ga + gb * gb + keep * (gc * gc + gd * gd)
+    if nf * 2 < w:  # a last block of one column
+        x = 3 * (w - 1)
+        for c in range(3):
+            bmin_row[3 * nf + c] = min(r0[x + c], r1[x + c])
+        ga = _LR * np.float32(r0[x]) + _LG * np.float32(r0[x + 1]) + _LB * np.float32(r0[x + 2])
+        gc = _LR * np.float32(r1[x]) + _LG * np.float32(r1[x + 1]) + _LB * np.float32(r1[x + 2])
+        graysum_row[nf] = ga + keep * gc
+        gray2_row[nf] = ga * ga + keep * gc * gc
+
+
 #: Taps of the blur :func:`stretch_sharpen_pool` computes (``2 R + 1``, R = 3: the
 #: Gaussian of the unsharp mask for sigma in (2/3, 1], the default 1).
 FUSED_BLUR_TAPS = 7
@@ -404,6 +441,17 @@ def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, grow, orow, taps, amount, th
             ve = vp[15 : 15 + n3]
             vf = vp[18 : 18 + n3]
             rd = dst[y * n3 : (y + 1) * n3]
+            if s == 2:  # the usual dark grid: statistics from the block's two rows at its end
+                for i in range(n3):
+                    b = k0 * vc[i] + k1 * (vq[i] + vd[i]) + k2 * (vb[i] + ve[i]) + k3 * (va[i] + vf[i])
+                    v = pc[i]
+                    d = v - b
+                    rd[i] = np.uint8(np.int32(min(max(v + np.float32(abs(d) >= threshold) * amount * d, lo), hi) + half))
+                if y % 2 == 1 or y == h - 1:
+                    gi = y // 2
+                    _pool_2x2(dst[2 * gi * n3 : (2 * gi + 1) * n3], rd, y % 2 == 1, w, gw, bmin[gi * gw * 3 : (gi + 1) * gw * 3], graysum[gi * gw : (gi + 1) * gw],
+                              gray2sum[gi * gw : (gi + 1) * gw])
+                continue
             for i in range(n3):
                 b = k0 * vc[i] + k1 * (vq[i] + vd[i]) + k2 * (vb[i] + ve[i]) + k3 * (va[i] + vf[i])
                 v = pc[i]
