@@ -198,3 +198,21 @@ def test_grid_recover_equals_numpy_and_means():
     ref = np.clip((p - atm.astype(float)) / t + atm, 0, 1)
     np.testing.assert_allclose(out, ref, atol=1e-5)
     np.testing.assert_allclose(means, ref.mean(0), atol=1e-5)
+
+
+def test_guide_means_are_block_sums_over_counts():
+    ghd, gwd, f = 23, 37, 4  # sides that do not divide by f
+    gh, gw = -(-ghd // f), -(-gwd // f)
+    graysum = RNG.uniform(0, 4 * 255, ghd * gwd).astype(np.float32)
+    gray2sum = RNG.uniform(0, 4 * 255**2, ghd * gwd).astype(np.float32)
+    counts = RNG.uniform(1, 64, gh * gw).astype(np.float32) * 255
+    gray = np.empty(gh * gw, np.float32)
+    gray2 = np.empty(gh * gw, np.float32)
+    _fused.guide_means(graysum, gray2sum, gwd, f, gh, gw, counts, gray, gray2)
+    def block_sums(x):
+        return np.array([[x[i * f : (i + 1) * f, j * f : (j + 1) * f].sum() for j in range(gw)] for i in range(gh)])
+
+    sums = block_sums(graysum.reshape(ghd, gwd).astype(np.float64))
+    sums2 = block_sums(gray2sum.reshape(ghd, gwd).astype(np.float64))
+    np.testing.assert_allclose(gray.reshape(gh, gw), sums / counts.reshape(gh, gw), rtol=1e-5)
+    np.testing.assert_allclose(gray2.reshape(gh, gw), sums2 / counts.reshape(gh, gw) / 255, rtol=1e-5)

@@ -500,13 +500,13 @@ def _fast_dehaze(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool, shar
             src.reshape(-1), blur.reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd, amount, threshold, sharpen, graysum, smin,
             gray2sum,
         )
-    counts = _block_counts(h, w, s)[..., 0]  # pixels per block times 255
-    gray = (_sum_pool(graysum.reshape(ghd, gwd), f, gh, gw) / counts).astype(np.float32)
-    # the block means of the squared luma: the guide's variance inside a block, lost by
-    # the block means alone, enters var(I) of the guided filter (as at full resolution).
-    # Without it a lamp-lit or high-contrast frame lost up to 15 dB against the reference
-    # (an above-water colour chart: 39.7 dB; with it 54.3)
-    gray2 = (_sum_pool(gray2sum.reshape(ghd, gwd), f, gh, gw) / (counts * 255.0)).astype(np.float32)
+    # the block means of the luma and of its square: the guide's variance inside a block,
+    # lost by the block means alone, enters var(I) of the guided filter (as at full
+    # resolution). Without it a lamp-lit or high-contrast frame lost up to 15 dB against
+    # the reference (an above-water colour chart: 39.7 dB; with it 54.3)
+    gray = np.empty(gh * gw, np.float32)
+    gray2 = np.empty(gh * gw, np.float32)
+    _fused.guide_means(graysum, gray2sum, gwd, f, gh, gw, _block_counts(h, w, s).reshape(-1), gray, gray2)
     t = _grid_transmission(smin.reshape(ghd, gwd, 3), atm, kd, f, gh, gw, p["omega"])
     a, b = _grid_guided_coefficients(gray.reshape(gh, gw), t, max(1, round(p["radius"] / s)), p["eps"], gray2.reshape(gh, gw))
     ry0, ry1, rwy, cx0, cx1, cwx = _grid_taps(h, w, s)

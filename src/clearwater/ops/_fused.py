@@ -33,6 +33,7 @@ __all__ = [
     "affine_u8",
     "block_mean_norm_min",
     "grid_recover",
+    "guide_means",
     "grid_axis",
     "gf_stack",
     "gf_coefficients",
@@ -610,6 +611,30 @@ def sum_pool(x, gwd, c, f, gh, gw, out):  # pragma: no cover - compiled
         for jj in range(nfull * f, gwd):
             for ch in range(c):
                 o[nfull * c + ch] += r[jj * c + ch]
+
+
+@nb.njit(**_JIT_FAST)
+def guide_means(graysum, gray2sum, gwd, f, gh, gw, counts, gray, gray2):  # pragma: no cover - compiled
+    """The guided filter's guide on the coarse grid from the dark grid's luma sums:
+    ``gray`` = the block means of the luma (0..1) and ``gray2`` those of its square,
+    summed over ``f x f`` fine cells (the far cells clipped) and divided by ``counts``
+    (pixels per coarse block times 255), in one pass over both fine grids."""
+    ghd = graysum.shape[0] // gwd
+    gray[:] = 0
+    gray2[:] = 0
+    for i in range(ghd):
+        o = gray[(i // f) * gw : (i // f + 1) * gw]
+        o2 = gray2[(i // f) * gw : (i // f + 1) * gw]
+        r = graysum[i * gwd : (i + 1) * gwd]
+        r2 = gray2sum[i * gwd : (i + 1) * gwd]
+        for j in range(gwd):
+            o[j // f] += r[j]
+            o2[j // f] += r2[j]
+    inv255 = np.float32(1.0 / 255.0)
+    for q in range(gh * gw):
+        inv = np.float32(1.0) / counts[q]
+        gray[q] *= inv
+        gray2[q] *= inv * inv255
 
 
 @nb.njit(**_JIT_FAST)
