@@ -181,9 +181,11 @@ def _sum_pool(x: np.ndarray, f: int, gh: int, gw: int) -> np.ndarray:
     (gh, gw[, c]) grid (the far cells clipped)."""
     if f == 1:
         return x
-    if f % 2 == 0 and f > 2:  # by halvings: the kernel's 2 x 2 case vectorises, its general case does not
-        return _sum_pool(_sum_pool(x, 2, -(-x.shape[0] // 2), -(-x.shape[1] // 2)), f // 2, gh, gw)
     c = x.shape[2] if x.ndim == 3 else 1
+    if f % 2 == 0 and f > 2 and (c != 3 or f & (f - 1)):
+        # by halvings: the kernel's 2 x 2 case vectorises, its general case does not (for
+        # 3 channels and a power of two the kernel sums rows, then halves the columns)
+        return _sum_pool(_sum_pool(x, 2, -(-x.shape[0] // 2), -(-x.shape[1] // 2)), f // 2, gh, gw)
     out = np.empty((gh, gw) + x.shape[2:], np.float32)
     _fused.sum_pool(np.ascontiguousarray(x, np.float32).reshape(-1), x.shape[1], c, f, gh, gw, out.reshape(-1))
     return out

@@ -579,6 +579,22 @@ def sum_pool(x, gwd, c, f, gh, gw, out):  # pragma: no cover - compiled
     (gh, gw, c) grid ``out`` (flat, zeroed here); the far cells clipped. Unsigned index
     arithmetic, so that the inner loops vectorise."""
     ghd = x.shape[0] // (gwd * c)
+    if c == 3 and f > 1 and (f & (f - 1)) == 0:
+        # the rows of each coarse row summed first (contiguous, vectorised), then the
+        # columns by halving: one pass over the fine grid, no temporaries of its size
+        n3 = gwd * 3
+        acc = np.empty(n3, np.float32)
+        t1 = np.empty(n3, np.float32)
+        t2 = np.empty(n3, np.float32)
+        for ci in range(gh):
+            r0 = ci * f
+            acc[:] = x[r0 * n3 : (r0 + 1) * n3]
+            for i in range(r0 + 1, min(r0 + f, ghd)):
+                r = x[i * n3 : (i + 1) * n3]
+                for q in range(n3):
+                    acc[q] += r[q]
+            _pool_columns(acc, gwd, f, out[ci * gw * 3 : (ci + 1) * gw * 3], 2, t1, t2)
+        return
     out[:] = 0
     uc = np.uint64(c)
     uf = np.uint64(f)
