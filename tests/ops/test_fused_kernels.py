@@ -100,7 +100,7 @@ def test_sharpen_and_pool_without_sharpening_pools_the_input():
     _assert_block_statistics(src, graysum, gray2sum, bmin)
 
 
-@pytest.mark.parametrize("s", [1, 2, 4, 16])
+@pytest.mark.parametrize("s", [1, 2, 3, 4, 16])
 def test_block_stats_equal_block_pool(s):
     img = _frame()
     img[3, 7, 1] = 0  # isolated extremes in one channel only
@@ -114,6 +114,20 @@ def test_block_stats_equal_block_pool(s):
     np.testing.assert_array_equal(bmax.reshape(gh, gw, 3), block_pool(img, factor=s, reduce="max"))
     counts = np.array([[min(s, H - i * s) * min(s, W - j * s) for j in range(gw)] for i in range(gh)])[..., None]
     np.testing.assert_allclose(bsum.reshape(gh, gw, 3) / counts, block_pool(img, factor=s, reduce="mean"), rtol=1e-6)
+
+
+@pytest.mark.parametrize("h, w", [(38, 53), (39, 52), (3, 4)])  # last block rows of 2, 3, 3 rows
+def test_block_stats_3x3_on_other_sides(h, w):
+    img = _frame(h, w)
+    gh, gw = -(-h // 3), -(-w // 3)
+    bmin = np.empty(gh * gw * 3, np.uint8)
+    bmax = np.empty(gh * gw * 3, np.uint8)
+    bsum = np.empty(gh * gw * 3, np.float32)
+    _fused.block_stats(img.reshape(-1), h, w, 3, gh, gw, bmin, bmax, bsum)
+    np.testing.assert_array_equal(bmin.reshape(gh, gw, 3), block_pool(img, factor=3, reduce="min"))
+    np.testing.assert_array_equal(bmax.reshape(gh, gw, 3), block_pool(img, factor=3, reduce="max"))
+    counts = np.array([[min(3, h - i * 3) * min(3, w - j * 3) for j in range(gw)] for i in range(gh)])[..., None]
+    np.testing.assert_allclose(bsum.reshape(gh, gw, 3) / counts, block_pool(img, factor=3, reduce="mean"), rtol=1e-6)
 
 
 def test_block_mean_norm_min_is_the_pooled_dark_channel_of_i_over_a():
