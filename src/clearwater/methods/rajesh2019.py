@@ -143,8 +143,9 @@ def grid_factor(height: int, grid: int = 0) -> int:
     """The DCP grid factor: ``grid`` if given, else ``H // 128`` clipped to 1..12 (8 at
     1080p, 12 at 4K, 5 at 720p, 3 at the thesis' 600x400). It was ``H // 256`` (1..8):
     with the guide's variance inside each cell kept (:func:`_fast_dehaze`) the coarser
-    grid stays within 43.5-57 dB of the reference on 39 real images from every dataset
-    folder (1080p colour charts: the same as grid 4) and takes 3 ms less at 1080p."""
+    grid stays at 46.2 dB or more from the reference on 39 real images from every
+    dataset folder (1080p colour charts: the same as grid 4; ``benchmarks/
+    bench_fast_vs_reference.py``) and takes 3 ms less at 1080p."""
     return int(grid) if grid > 0 else max(1, min(12, int(height) // 128))
 
 
@@ -170,7 +171,7 @@ def dark_grid_factor(s: int) -> int:
     coarse grid biased the transmission low (a 12 px square aligned to 4 px blocks for
     He's centred 15 px one) and lost 5 dB against the reference on lamp-lit frames.
     (``s / 2`` before: at grid 8 that is the same 12 px square on 4 px blocks; on 4K
-    frames upscaled from real ones, 34-37 dB; now 48-50 at the automatic grid 12.)"""
+    frames upscaled from real ones, 34-37 dB; now 43-49 at the automatic grid 12.)"""
     if s % 3 == 0 and s >= 9:
         return 3
     return 2 if s % 2 == 0 and s >= 4 else 1
