@@ -698,16 +698,33 @@ def guide_means(graysum, gray2sum, gwd, f, gh, gw, counts, gray, gray2):  # prag
     summed over ``f x f`` fine cells (the far cells clipped) and divided by ``counts``
     (pixels per coarse block times 255), in one pass over both fine grids."""
     ghd = graysum.shape[0] // gwd
-    gray[:] = 0
-    gray2[:] = 0
-    for i in range(ghd):
-        o = gray[(i // f) * gw : (i // f + 1) * gw]
-        o2 = gray2[(i // f) * gw : (i // f + 1) * gw]
-        r = graysum[i * gwd : (i + 1) * gwd]
-        r2 = gray2sum[i * gwd : (i + 1) * gwd]
-        for j in range(gwd):
-            o[j // f] += r[j]
-            o2[j // f] += r2[j]
+    # the f rows of each coarse row summed first (contiguous, vectorised), then f columns
+    # at a time: a scatter to ``j // f`` per fine cell took 2.1-2.7 ms at 1080p (an
+    # integer division each, not vectorised), on the render's one-threaded path
+    acc = np.empty(gwd, np.float32)
+    acc2 = np.empty(gwd, np.float32)
+    for ci in range(gh):
+        r0 = ci * f
+        acc[:] = graysum[r0 * gwd : (r0 + 1) * gwd]
+        acc2[:] = gray2sum[r0 * gwd : (r0 + 1) * gwd]
+        for i in range(r0 + 1, min(r0 + f, ghd)):
+            r = graysum[i * gwd : (i + 1) * gwd]
+            r2 = gray2sum[i * gwd : (i + 1) * gwd]
+            for j in range(gwd):
+                acc[j] += r[j]
+                acc2[j] += r2[j]
+        o = gray[ci * gw : (ci + 1) * gw]
+        o2 = gray2[ci * gw : (ci + 1) * gw]
+        for cj in range(gw):
+            seg = acc[cj * f : min(cj * f + f, gwd)]
+            seg2 = acc2[cj * f : min(cj * f + f, gwd)]
+            v = np.float32(0.0)
+            v2 = np.float32(0.0)
+            for k in range(seg.shape[0]):
+                v += seg[k]
+                v2 += seg2[k]
+            o[cj] = v
+            o2[cj] = v2
     inv255 = np.float32(1.0 / 255.0)
     for q in range(gh * gw):
         inv = np.float32(1.0) / counts[q]
