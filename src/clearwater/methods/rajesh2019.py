@@ -509,8 +509,17 @@ def _fast_dehaze(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool, shar
     # the reference (an above-water colour chart: 39.7 dB; with it 54.3)
     gray = np.empty(gh * gw, np.float32)
     gray2 = np.empty(gh * gw, np.float32)
-    _fused.guide_means(graysum, gray2sum, gwd, f, gh, gw, _block_counts(h, w, s).reshape(-1), gray, gray2)
-    t = _grid_transmission(smin.reshape(ghd, gwd, 3), atm, kd, f, gh, gw, p["omega"])
+    guide = (_fused.guide_means, graysum, gray2sum, gwd, f, gh, gw, _block_counts(h, w, s).reshape(-1), gray, gray2)
+    # the guide and the transmission are independent one-threaded grid work: with 2
+    # threads, side by side
+    transmission = (_grid_transmission, smin.reshape(ghd, gwd, 3), atm, kd, f, gh, gw, p["omega"])
+    if numba.get_num_threads() >= 2:
+        job = helper_pool(1).submit(*guide)
+        t = _one_thread(*transmission)  # (a kernel split over 2 threads would wait for the helper's core)
+        job.result()
+    else:
+        guide[0](*guide[1:])
+        t = transmission[0](*transmission[1:])
     a, b = _grid_guided_coefficients(gray.reshape(gh, gw), t, max(1, round(p["radius"] / s)), p["eps"], gray2.reshape(gh, gw))
     ry0, ry1, rwy, cx0, cx1, cwx = _grid_taps(h, w, s)
     out = np.empty_like(frame)
