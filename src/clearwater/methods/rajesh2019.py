@@ -393,6 +393,12 @@ def _grid_estimate(frame: np.ndarray, p: dict, *, stretch: bool, want_white: boo
     return stats
 
 
+#: Grids of at least this many cells go through the guided filter in two halves of rows
+#: (2 threads, one per half): measured at 2 threads, halves 0.36 against 0.41 ms whole at
+#: 135 x 240 cells (1080p), 0.51 against 0.68 at 180 x 320 (4K); 0.17 against 0.10 at 68 x 120.
+GF_SPLIT_CELLS = 20000
+
+
 def _grid_guided_coefficients(gray: np.ndarray, t: np.ndarray, radius: int, eps: float,
                                gray2: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """:func:`_guided_rows` over the whole grid, as two halves of rows when the grid has
@@ -408,8 +414,10 @@ def _grid_guided_coefficients(gray: np.ndarray, t: np.ndarray, radius: int, eps:
     r = int(radius)
     if gray2 is None:
         gray2 = np.square(gray, dtype=np.float32)
-    if gh < 8 * r:
-        return _guided_rows(gray, gray2, t, r, eps)
+    if gh < 8 * r or gray.size < GF_SPLIT_CELLS:
+        # small grids in one piece, its kernels on one thread (2 threads: the white's
+        # 68 x 120 grid at 1080p, 0.18 ms in halves, 0.10 like this)
+        return _one_thread(_guided_rows, gray, gray2, t, r, eps)
     m, halo = gh // 2, 2 * r
     args_top = (gray[: m + halo], gray2[: m + halo], t[: m + halo], r, eps)
     args_bottom = (gray[m - halo :], gray2[m - halo :], t[m - halo :], r, eps)
