@@ -72,11 +72,14 @@ def peak_rss_mib() -> float:
 
 
 def time_method(
-    method: str, frame: np.ndarray, *, frames: int = 20, warmup: int = 2, params: dict[str, Any] | None = None
+    method: str, frame: np.ndarray, *, frames: int = 20, warmup: int = 2, params: dict[str, Any] | None = None,
+    stream: bool = False,
 ) -> dict[str, float]:
-    """Median milliseconds per frame of ``estimate`` + ``render`` on ``frame`` (uint8 RGB).
+    """Median milliseconds per frame of the method's fast path on ``frame`` (uint8 RGB).
 
-    What a stream does per frame without smoothing. Also the median process CPU time
+    The path of one image, :meth:`~clearwater.methods.registry.Method.run` (what
+    :func:`clearwater.enhance` does); with ``stream``, ``estimate`` then ``render``, what
+    a stream does per frame (without its smoothing). Also the median process CPU time
     per frame (all threads summed): on a shared, busy machine it is the steadier figure. The first ``warmup`` frames (numba
     compilation or cache load, OpenCV buffers) are not counted.
     """
@@ -84,13 +87,20 @@ def time_method(
         raise ValueError(f"frames must be >= 1 and warmup >= 0, got frames={frames}, warmup={warmup}")
     m = get_method(method)
     values = m.resolve(params or {})
+
+    def one() -> None:
+        if stream:
+            m.render(frame, m.estimate(frame, **values), **values)
+        else:
+            m.run(frame, **values)
+
     for _ in range(warmup):
-        m.render(frame, m.estimate(frame, **values), **values)
+        one()
     times = []
     cpu = []
     for _ in range(frames):
         t0, c0 = time.perf_counter(), time.process_time()
-        m.render(frame, m.estimate(frame, **values), **values)
+        one()
         times.append(time.perf_counter() - t0)
         cpu.append(time.process_time() - c0)
     ms = 1000.0 * statistics.median(times)

@@ -53,12 +53,12 @@ def enhance(image: np.ndarray, method: str = DEFAULT_METHOD, reference: bool = F
     if reference:
         impl = m.reference
         if impl is None:
-            out_u8 = m.render(to_uint8(rgb), m.estimate(to_uint8(rgb), **values), **values)
+            out_u8 = m.run(np.ascontiguousarray(to_uint8(rgb)), **values)
             out = from_uint8_like(out_u8, rgb)
         else:
             out64 = impl(to_float(rgb, np.float64), **values)
             out = to_uint8(out64) if rgb.dtype == np.uint8 else np.clip(out64, 0, 1).astype(rgb.dtype)
     else:
         u8 = np.ascontiguousarray(to_uint8(rgb))
-        out = from_uint8_like(m.render(u8, m.estimate(u8, **values), **values), rgb)
+        out = from_uint8_like(m.run(u8, **values), rgb)
     return rgb_to_gray(out) if gray else out

@@ -252,3 +252,26 @@ def test_grid_sum_pool_equals_padded_block_sums(f, channels):
     pad[:37, :53] = x
     ref = pad.reshape((gh, f, gw, f) + shape[2:]).sum(axis=(1, 3))
     np.testing.assert_allclose(_sum_pool(x, f, gh, gw), ref, rtol=1e-5)
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_process_is_render_of_estimate_bit_for_bit(real_images, threads):
+    # the one-image path (the estimate's grid work beside the first pass, bands shared by
+    # two threads) computes exactly what a stream's estimate + render does
+    from clearwater._threads import get_threads, set_threads
+
+    m = get_method("rajesh2019")
+    before = get_threads()[1]
+    set_threads(threads)
+    try:
+        cases = [(name, img, {}) for name, img in real_images[::2]]
+        cases += [("small", real_images[0][1][:37, :53], {}), ("clip", real_images[1][1], {"clip_percent": 0.5}),
+                  ("balance", real_images[2][1], {"balance": True, "white": "white-patch"}),
+                  ("chain", real_images[3][1], {"sigma": 2.0}), ("tiny", real_images[4][1][:3, :5], {})]
+        for name, img, extra in cases:
+            p = m.resolve(extra)
+            img = np.ascontiguousarray(img)
+            np.testing.assert_array_equal(m.run(img, **p), m.render(img, m.estimate(img, **p), **p), err_msg=name)
+    finally:
+        set_threads(before)
+    assert m.process is not None

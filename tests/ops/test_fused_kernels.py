@@ -74,20 +74,23 @@ def test_stretch_sharpen_pool_is_the_unsharp_mask_of_the_float_stretch(s):
     sharp = np.clip(np.floor(p + np.where(np.abs(d) >= 5, 0.8 * d, 0.0) + 0.5), 0, 255)  # the kernels round half up
     gh, gw = -(-H // s), -(-W // s)
     outs = []
-    for nbands in (1, 3, gh):  # bands recompute their border rows: any split, the same output
+    # bands recompute their border rows: any split, the same output; and the bands may be
+    # worked in separate calls, in any order (as two threads share them in `process`)
+    for nbands, calls in ((1, [(0, 1)]), (3, [(0, 3)]), (gh, [(0, gh)]), (5, [(4, 5), (1, 4), (0, 1)])):
         dst = np.empty_like(img)
         graysum = np.empty(gh * gw, np.float32)
         gray2sum = np.empty(gh * gw, np.float32)
         bmin = np.empty(gh * gw * 3, np.uint8)
-        _fused.stretch_sharpen_pool(img.reshape(-1), dst.reshape(-1), H, W, s, gh, gw, np.tile(gain.astype(np.float32), W),
-                                    np.tile(offset.astype(np.float32), W), taps, np.float32(0.8), np.float32(5.0),
-                                    graysum, bmin, gray2sum, nbands)
+        for lo, hi in calls:
+            _fused.stretch_sharpen_pool(img.reshape(-1), dst.reshape(-1), H, W, s, gh, gw, np.tile(gain.astype(np.float32), W),
+                                        np.tile(offset.astype(np.float32), W), taps, np.float32(0.8), np.float32(5.0),
+                                        graysum, bmin, gray2sum, nbands, lo, hi)
         assert np.abs(dst.astype(int) - sharp).max() <= 1  # float32 against float64 at the rounding and the gate
         assert (dst != sharp).mean() < 0.01
         _assert_block_statistics(dst, graysum, gray2sum, bmin, s)
         outs.append(dst)
-    np.testing.assert_array_equal(outs[0], outs[1])
-    np.testing.assert_array_equal(outs[0], outs[2])
+    for other in outs[1:]:
+        np.testing.assert_array_equal(outs[0], other)
 
 
 def test_sharpen_and_pool_without_sharpening_pools_the_input():

@@ -47,6 +47,7 @@ Two paths compute the same method:
 from __future__ import annotations
 
 import functools
+import itertools
 import threading
 from typing import Any
 
@@ -324,32 +325,56 @@ def _grid_estimate(frame: np.ndarray, p: dict, *, stretch: bool, want_white: boo
     share (:func:`grid_atmospheric_light`). The white: the estimator on P dehazed on the
     coarse grid (:func:`_grid_transmission`, the grid guided filter on the block means),
     as the render step does for the sharpened frame.
+
+    In two halves: :func:`_estimate_limits` (the read of the frame and the limits, all
+    the render's first pass needs) and :func:`_estimate_grids` (the grid work).
     """
+    return _estimate_grids(frame, p, _estimate_limits(frame, p, stretch=stretch), want_white=want_white)
+
+
+def _estimate_limits(frame: np.ndarray, p: dict, *, stretch: bool) -> dict[str, Any]:
+    """The first half of :func:`_grid_estimate`: the block statistics of the frame on the
+    dark-channel grid and the stretch limits (``low``, ``high``, 0..1, and as the affine
+    ``gain``, ``offset`` on 0..255) when ``stretch``; ``pmin`` is P's block minima once
+    ``pmin_of_p``, else the frame's."""
     h, w = frame.shape[:2]
     s, gh, gw, s_d, ghd, gwd, kd, f = _grids(h, w, p)
     bmin = np.empty(ghd * gwd * 3, np.uint8)
     bmax = np.empty(ghd * gwd * 3, np.uint8)
     bsum = np.empty(ghd * gwd * 3, np.float32)
-    stats: dict[str, np.ndarray] = {}
-    gain, offset = np.ones(3), np.zeros(3)
+    lim: dict[str, Any] = {"gain": np.ones(3), "offset": np.zeros(3), "bsum": bsum, "pmin": bmin, "pmin_of_p": True}
     if stretch and p["clip_percent"] > 0.0:
         lo, hi = _histogram_limits(frame, p["clip_percent"])
         pst = _stretch_u8(frame, lo, hi, _buffer("rgb_a", frame.shape, np.uint8))
         _fused.block_stats(pst.reshape(-1), h, w, s_d, ghd, gwd, bmin, bmax, bsum)
-        pmin = bmin.reshape(ghd, gwd, 3)
     else:
         _fused.block_stats(frame.reshape(-1), h, w, s_d, ghd, gwd, bmin, bmax, bsum)
-        pmin = bmin.reshape(ghd, gwd, 3)
         if stretch:
             lo8, hi8 = np.empty(3, np.uint8), np.empty(3, np.uint8)
             _fused.interleaved_extremes(bmin, bmax, lo8, hi8)
             lo, hi = lo8 / 255.0, hi8 / 255.0
-            pmin = _stretch_u8(pmin, lo, hi)  # the values P takes there, exactly
-            gain, offset = _stretch_affine(lo, hi)
+            lim["gain"], lim["offset"] = _stretch_affine(lo, hi)
+            lim["pmin_of_p"] = False  # stretched in the grid half: the values P takes there, exactly
+    if stretch:
+        lim["low"], lim["high"] = lo, hi
+    return lim
+
+
+def _estimate_grids(frame: np.ndarray, p: dict, lim: dict[str, Any], *, want_white: bool) -> dict[str, np.ndarray]:
+    """The second half of :func:`_grid_estimate`: A and the white from the block
+    statistics of :func:`_estimate_limits` (the grids only; the frame is not read)."""
+    h, w = frame.shape[:2]
+    s, gh, gw, s_d, ghd, gwd, kd, f = _grids(h, w, p)
+    bsum = lim["bsum"]
+    pmin = lim["pmin"].reshape(ghd, gwd, 3)
+    if not lim["pmin_of_p"]:
+        pmin = _stretch_u8(pmin, lim["low"], lim["high"])
+    gain, offset = lim["gain"], lim["offset"]
     psum = bsum.reshape(ghd, gwd, 3)
     g32, o32 = gain.astype(np.float32), (offset / 255.0).astype(np.float32)
-    if stretch:
-        stats["low"], stats["high"] = lo, hi
+    stats: dict[str, np.ndarray] = {}
+    if "low" in lim:
+        stats["low"], stats["high"] = lim["low"], lim["high"]
     n = max(1, int(ghd * gwd * float(p["top_fraction"])))
     mean_i = np.empty(3)  # the mean block means over the brightest cells of the grid dark channel
 
@@ -480,37 +505,81 @@ def _stretch_u8(frame: np.ndarray, low: np.ndarray, high: np.ndarray, dst: np.nd
 
 def _fast_dehaze(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool, sharpen: bool, matrix: np.ndarray | None) -> np.ndarray:
     """Fast path from the frame to the recovered (and colour-corrected) uint8 image."""
+    return _dehaze_rest(frame, _first_pass(frame, stats, p, stretch=stretch, sharpen=sharpen), stats, p, matrix)
+
+
+def _first_pass(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool, sharpen: bool) -> tuple[np.ndarray, ...]:
+    """The render's one pass over the frame before the grid work: ``(S, graysum,
+    gray2sum, smin)``, the sharpened frame and its statistics on the dark grid."""
+    if stretch and sharpen and _fuses(frame, p):
+        call, nbands, first = _fused_first_pass(frame, stats, p)
+        call(0, nbands)
+        return first
+    return _chain_first_pass(frame, stats, p, stretch=stretch, sharpen=sharpen)
+
+
+def _fuses(frame: np.ndarray, p: dict) -> bool:
+    """Whether stretch, blur and unsharp combine go as one pass (:func:`_fused_first_pass`):
+    the Gaussian has the kernel's 7 taps and the frame is larger than 3 x 3."""
+    return _gaussian_taps(float(p["sigma"])).shape[0] == _fused.FUSED_BLUR_TAPS and min(frame.shape[:2]) > 3
+
+
+def _first_pass_buffers(frame: np.ndarray, p: dict) -> tuple[np.ndarray, ...]:
+    h, w = frame.shape[:2]
+    ghd, gwd = _grids(h, w, p)[4:6]
+    return np.empty(ghd * gwd, np.float32), np.empty(ghd * gwd, np.float32), np.empty(ghd * gwd * 3, np.uint8)
+
+
+def _fused_first_pass(frame: np.ndarray, stats: dict, p: dict, nbands: int = 0):
+    """Stretch, blur and combine in one pass over the frame (P of Eq. 6.1 unrounded, as
+    the reference blurs it), pooled onto the dark grid: ``(call, nbands, outputs)``,
+    where ``call(lo, hi)`` works bands ``lo .. hi - 1`` (``nbands`` default: 4 per numba
+    thread) and ``outputs`` = ``(S, graysum, gray2sum, smin)`` once every band is done."""
+    h, w = frame.shape[:2]
+    s_d, ghd, gwd = _grids(h, w, p)[3:6]
+    graysum, gray2sum, smin = _first_pass_buffers(frame, p)
+    gain, offset = _stretch_affine(stats["low"], stats["high"])
+    dst = _buffer("rgb_c", frame.shape, np.uint8)
+    nbands = min(ghd, nbands or 4 * numba.get_num_threads())
+    args = (np.ascontiguousarray(frame).reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd,
+            np.tile(gain.astype(np.float32), w), np.tile(offset.astype(np.float32), w), _gaussian_taps(float(p["sigma"])).reshape(-1),
+            np.float32(p["amount"]), np.float32(p["threshold"]), graysum, smin, gray2sum, nbands)
+
+    def call(lo: int, hi: int) -> None:
+        _fused.stretch_sharpen_pool(*args, lo, hi)
+
+    return call, nbands, (dst, graysum, gray2sum, smin)
+
+
+def _chain_first_pass(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool, sharpen: bool) -> tuple[np.ndarray, ...]:
+    """The first pass as a chain (any sigma; or no stretch, or no sharpening): the
+    stretched uint8 frame, OpenCV's separable blur, the combine with pooling."""
     h, w = frame.shape[:2]
     s, gh, gw, s_d, ghd, gwd, kd, f = _grids(h, w, p)
-    atm = np.maximum(np.asarray(stats["atmospheric"], dtype=np.float64), MIN_LIGHT)
-    graysum = np.empty(ghd * gwd, np.float32)
-    gray2sum = np.empty(ghd * gwd, np.float32)
-    smin = np.empty(ghd * gwd * 3, np.uint8)
+    graysum, gray2sum, smin = _first_pass_buffers(frame, p)
     amount, threshold = np.float32(p.get("amount", 0.0)), np.float32(p.get("threshold", 0.0))
-    taps = _gaussian_taps(float(p["sigma"])).reshape(-1) if sharpen else None
-    if stretch and sharpen and taps.shape[0] == _fused.FUSED_BLUR_TAPS and min(h, w) > 3:
-        # stretch, blur and combine in one pass over the frame (P of Eq. 6.1 unrounded,
-        # as the reference blurs it); other sigmas take the three-pass chain below
-        gain, offset = _stretch_affine(stats["low"], stats["high"])
+    src = _stretch_u8(frame, stats["low"], stats["high"], _buffer("rgb_a", frame.shape, np.uint8)) if stretch else frame
+    if sharpen:
+        g = _gaussian_taps(float(p["sigma"]))
+        blur = cv2.sepFilter2D(src, -1, g, g, dst=_buffer("rgb_b", frame.shape, np.uint8), borderType=cv2.BORDER_REFLECT_101)
+        # a separate output: writing S over the blur it reads made the pass 3.5x slower
         dst = _buffer("rgb_c", frame.shape, np.uint8)
-        _fused.stretch_sharpen_pool(
-            np.ascontiguousarray(frame).reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd,
-            np.tile(gain.astype(np.float32), w), np.tile(offset.astype(np.float32), w), taps, amount, threshold,
-            graysum, smin, gray2sum, min(ghd, 4 * numba.get_num_threads()),
-        )
     else:
-        src = _stretch_u8(frame, stats["low"], stats["high"], _buffer("rgb_a", frame.shape, np.uint8)) if stretch else frame
-        if sharpen:
-            g = taps.reshape(-1, 1)
-            blur = cv2.sepFilter2D(src, -1, g, g, dst=_buffer("rgb_b", frame.shape, np.uint8), borderType=cv2.BORDER_REFLECT_101)
-            # a separate output: writing S over the blur it reads made the pass 3.5x slower
-            dst = _buffer("rgb_c", frame.shape, np.uint8)
-        else:
-            blur = dst = src
-        _fused.sharpen_and_pool(
-            src.reshape(-1), blur.reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd, amount, threshold, sharpen, graysum, smin,
-            gray2sum,
-        )
+        blur = dst = src
+    _fused.sharpen_and_pool(
+        src.reshape(-1), blur.reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd, amount, threshold, sharpen, graysum, smin,
+        gray2sum,
+    )
+    return dst, graysum, gray2sum, smin
+
+
+def _dehaze_rest(frame: np.ndarray, first: tuple[np.ndarray, ...], stats: dict, p: dict, matrix: np.ndarray | None) -> np.ndarray:
+    """From the first pass's outputs ``(S, graysum, gray2sum, smin)``: the grid
+    transmission, the grid guided filter, and the final pass (recovery, colour)."""
+    h, w = frame.shape[:2]
+    s, gh, gw, s_d, ghd, gwd, kd, f = _grids(h, w, p)
+    dst, graysum, gray2sum, smin = first
+    atm = np.maximum(np.asarray(stats["atmospheric"], dtype=np.float64), MIN_LIGHT)
     # the block means of the luma and of its square: the guide's variance inside a block,
     # lost by the block means alone, enters var(I) of the guided filter (as at full
     # resolution). Without it a lamp-lit or high-contrast frame lost up to 15 dB against
@@ -565,9 +634,52 @@ def _estimate(frame: np.ndarray, **p: Any) -> dict[str, np.ndarray]:
 
 
 def _render(frame: np.ndarray, stats: dict, **p: Any) -> np.ndarray:
+    return _finish(frame, _first_pass(frame, stats, p, stretch=True, sharpen=True), stats, p)
+
+
+def _finish(frame: np.ndarray, first: tuple[np.ndarray, ...], stats: dict, p: dict) -> np.ndarray:
+    """The render after its first pass: dehazing, the adaptation, the optional balance."""
     m = matrix_rgb_adaptation(np.maximum(np.asarray(stats["white"], dtype=np.float64), MIN_WHITE), cat=p["cat"])
-    out = _fast_dehaze(frame, stats, p, stretch=True, sharpen=True, matrix=m)
+    out = _dehaze_rest(frame, first, stats, p, m)
     return _fast_balance(out, p["balance_clip"]) if p["balance"] else out
+
+
+#: Bands of the first pass when :func:`_process` shares it between two threads (as they
+#: come free: 16 bands of about 68 rows at 1080p; each band recomputes 6 rows of P).
+PROCESS_BANDS = 16
+
+
+def _process(frame: np.ndarray, **p: Any) -> np.ndarray:
+    """``render(frame, estimate(frame))``, the same output, faster with 2 threads or more.
+
+    The render's first pass needs only the stretch limits of the estimate, so after the
+    read that gives them (:func:`_estimate_limits`) the estimate's grid work (A and the
+    white, one-threaded, :func:`_estimate_grids`) runs on a helper thread while this one
+    works bands of the first pass; the helper then takes bands too, as they come free, so
+    that neither core waits. (With numba's parallel loop over the bands beside the
+    helper, a static split left one core's bands waiting for the core the helper held:
+    slower than no overlap.) A stream, which smooths the estimate before rendering, goes
+    through ``estimate`` and ``render``.
+    """
+    if numba.get_num_threads() < 2 or not _fuses(frame, p):
+        return _render(frame, _estimate(frame, **p), **p)
+    lim = _estimate_limits(frame, p, stretch=True)
+    call, nbands, first = _fused_first_pass(frame, lim, p, nbands=PROCESS_BANDS)
+    bands = itertools.count()  # next() is atomic under the GIL: each band goes to one thread
+
+    def work_bands() -> None:
+        while (b := next(bands)) < nbands:
+            call(b, b + 1)
+
+    def grids_then_bands() -> dict:
+        stats = _estimate_grids(frame, p, lim, want_white=True)
+        work_bands()
+        return stats
+
+    job = helper_pool(1).submit(_one_thread, grids_then_bands)
+    _one_thread(work_bands)
+    stats = job.result()
+    return _finish(frame, first, stats, p)
 
 
 def _ref_dehaze(x: np.ndarray, atm: np.ndarray, p: dict) -> np.ndarray:
@@ -688,6 +800,7 @@ METHODS = {
         render=_render,
         estimate=_estimate,
         reference=_reference,
+        process=_process,
         family="thesis",
     ),
     "rajesh2019-clahe": Method(

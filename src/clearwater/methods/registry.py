@@ -12,6 +12,9 @@ parameters declared once, here, as :class:`Param` objects. It has up to three pa
     The plain float64 path of the same computation (0..1), for tests and for
     ``enhance(..., reference=True)``. Methods written plainly already may omit it:
     their render path is their reference.
+``process(rgb_u8, **params) -> rgb_u8`` (optional)
+    ``render(frame, estimate(frame))`` of one image in one call, the same output, for a
+    method that can overlap the two; :meth:`Method.run` picks it.
 """
 
 from __future__ import annotations
@@ -118,7 +121,17 @@ class Method:
     render: Callable[..., np.ndarray]
     estimate: Callable[..., dict] = field(default=_no_stats)
     reference: Callable[..., np.ndarray] | None = None
+    #: ``render(frame, estimate(frame))`` in one call, the same output, for a method
+    #: that can overlap the two (one image, no smoothing between them)
+    process: Callable[..., np.ndarray] | None = None
     family: str = "other"
+
+    def run(self, frame: np.ndarray, **values: Any) -> np.ndarray:
+        """The fast path on one uint8 frame: ``process`` if the method has one, else
+        ``render(frame, estimate(frame))``. ``values``: resolved parameters."""
+        if self.process is not None:
+            return self.process(frame, **values)
+        return self.render(frame, self.estimate(frame, **values), **values)
 
     def defaults(self) -> dict[str, Any]:
         return {p.name: p.default for p in self.params}

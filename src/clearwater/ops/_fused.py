@@ -468,7 +468,8 @@ FUSED_BLUR_TAPS = 7
 
 
 @nb.njit(parallel=True, **_JIT_FAST)
-def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, grow, orow, taps, amount, threshold, graysum, bmin, gray2sum, nbands):  # pragma: no cover
+def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, grow, orow, taps, amount, threshold, graysum, bmin, gray2sum, nbands,
+                         band_lo, band_hi):  # pragma: no cover
     """Eq. 6.1 stretch, Gaussian blur, unsharp combine and pooling onto the grid, in one
     read of the frame and one write of ``S``.
 
@@ -479,7 +480,9 @@ def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, grow, orow, taps, amount, th
     bands of grid rows keeps the 7 stretched rows around the current one in a ring
     (L2-resident) and the vertical pass of the current row in an L1 buffer, so the
     frame-sized P and B of the three-pass chain (stretch, ``sepFilter2D``, combine) are
-    never written. A band recomputes 3 rows of P at each end. The taps are written out:
+    never written. A band recomputes 3 rows of P at each end; a call works bands
+    ``band_lo .. band_hi - 1`` of the ``nbands`` (all of them: 0, nbands), so that two
+    threads can share the bands as they come free. The taps are written out:
     with a loop over them (any radius) the row buffers were read and written once per
     tap and the pass took 11.3 ms at 1080p on one thread; unrolled, 7.4 (the chain 8.7).
     """
@@ -489,7 +492,7 @@ def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, grow, orow, taps, amount, th
     lo = np.float32(0.0)
     hi = np.float32(255.0)
     k0, k1, k2, k3 = taps[3], taps[4], taps[5], taps[6]
-    for band in nb.prange(nbands):
+    for band in nb.prange(band_lo, band_hi):
         gi0 = (band * gh) // nbands
         gi1 = ((band + 1) * gh) // nbands
         if gi1 <= gi0:
