@@ -72,7 +72,7 @@ def main() -> None:
         "  histogram3 (clip_percent>0)": lambda: R._histogram_limits(img, 0.5),
         "  stretch+blur+sharpen+pool (fused)": lambda: _fused.stretch_sharpen_pool(
             img.reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd, grow, orow, taps, np.float32(0.8), np.float32(5.0), graysum, bmin,
-            graysum.copy(), min(ghd, 4 * a.threads), 0, min(ghd, 4 * a.threads)),
+            graysum.copy(), min(ghd, 4 * a.threads), 0, min(ghd, 4 * a.threads), False),
         "  (chain) stretch (affine_u8)": lambda: R._stretch_u8(img, st["low"], st["high"]),
         "  (chain) blur (sepFilter2D)": lambda: cv2.sepFilter2D(src, -1, R._gaussian_taps(p["sigma"]), R._gaussian_taps(p["sigma"]), borderType=cv2.BORDER_REFLECT_101),
         "  (chain) sharpen_and_pool": lambda: _fused.sharpen_and_pool(src.reshape(-1), blur.reshape(-1), dst.reshape(-1), h, w, s_d,

@@ -255,9 +255,13 @@ def test_grid_sum_pool_equals_padded_block_sums(f, channels):
 
 
 @pytest.mark.parametrize("threads", [1, 2])
-def test_process_is_render_of_estimate_bit_for_bit(real_images, threads):
+def test_process_is_render_of_estimate(real_images, threads):
     # the one-image path (the estimate's grid work beside the first pass, bands shared by
-    # two threads) computes exactly what a stream's estimate + render does
+    # two threads; the first pass's form for limits that do not clip) computes what a
+    # stream's estimate + render does: bit for bit where the first pass is the same
+    # (clip_percent > 0, another sigma), else up to the float32 rounding of the blur,
+    # which moves a few values across the threshold's gate (measured on 24 images from
+    # every dataset folder: at most 2.7e-4 of the values, 83.8 dB)
     from clearwater._threads import get_threads, set_threads
 
     m = get_method("rajesh2019")
@@ -265,13 +269,18 @@ def test_process_is_render_of_estimate_bit_for_bit(real_images, threads):
     set_threads(threads)
     try:
         cases = [(name, img, {}) for name, img in real_images[::2]]
-        cases += [("small", real_images[0][1][:37, :53], {}), ("clip", real_images[1][1], {"clip_percent": 0.5}),
-                  ("balance", real_images[2][1], {"balance": True, "white": "white-patch"}),
-                  ("chain", real_images[3][1], {"sigma": 2.0}), ("tiny", real_images[4][1][:3, :5], {})]
-        for name, img, extra in cases:
+        cases += [("small", real_images[0][1][:37, :53], {}), ("balance", real_images[2][1], {"balance": True, "white": "white-patch"}),
+                  ("tiny", real_images[4][1][:3, :5], {})]
+        same = [("clip", real_images[1][1], {"clip_percent": 0.5}), ("chain", real_images[3][1], {"sigma": 2.0})]
+        for exact, (name, img, extra) in [(False, c) for c in cases] + [(True, c) for c in same]:
             p = m.resolve(extra)
             img = np.ascontiguousarray(img)
-            np.testing.assert_array_equal(m.run(img, **p), m.render(img, m.estimate(img, **p), **p), err_msg=name)
+            one, two = m.run(img, **p), m.render(img, m.estimate(img, **p), **p)
+            if exact:
+                np.testing.assert_array_equal(one, two, err_msg=name)
+            else:
+                assert (one != two).mean() <= 1e-3, name
+                assert psnr(one, two) >= 70.0, name
     finally:
         set_threads(before)
     assert m.process is not None

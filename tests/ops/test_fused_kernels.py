@@ -61,11 +61,21 @@ def _assert_block_statistics(img, graysum, gray2sum, bmin, s=S):
     np.testing.assert_array_equal(bmin.reshape(gh, gw, 3), _block_reduce(img, np.min, s))
 
 
-@pytest.mark.parametrize("s", [1, 2, 4])
-def test_stretch_sharpen_pool_is_the_unsharp_mask_of_the_float_stretch(s):
+@pytest.mark.parametrize("within", [False, True])
+@pytest.mark.parametrize("s", [1, 2, 3, 4])
+def test_stretch_sharpen_pool_is_the_unsharp_mask_of_the_float_stretch(s, within):
     img = _frame()
-    gain = np.array([1.7, 1.2, 2.5])
-    offset = np.array([-30.0, 4.0, -80.0])  # clips at both ends in the third channel
+    if within:  # Eq. 6.1 from the frame's own extremes: nothing clips, the kernel's fast form
+        # spans of prime length: no P falls on a half level (float32 and float64 would
+        # round such ties apart; a span of 96 gave 2 % of values one level apart)
+        lo, span = np.array([20, 35, 50]), np.array([197, 181, 163])
+        img = np.clip(img, lo, lo + span).astype(np.uint8)
+        img[0, 0], img[-1, -1] = lo, lo + span
+        gain = 255.0 / span
+        offset = -lo * gain
+    else:
+        gain = np.array([1.7, 1.2, 2.5])
+        offset = np.array([-30.0, 4.0, -80.0])  # clips at both ends in the third channel
     p = np.clip(img * gain + offset, 0, 255)  # Eq. 6.1 on 0..255, not rounded (as the reference)
     taps = cv2.getGaussianKernel(gaussian_ksize(1.0), 1.0).astype(np.float32).reshape(-1)
     assert taps.shape[0] == _fused.FUSED_BLUR_TAPS
@@ -81,10 +91,10 @@ def test_stretch_sharpen_pool_is_the_unsharp_mask_of_the_float_stretch(s):
         graysum = np.empty(gh * gw, np.float32)
         gray2sum = np.empty(gh * gw, np.float32)
         bmin = np.empty(gh * gw * 3, np.uint8)
-        for lo, hi in calls:
+        for b0, b1 in calls:
             _fused.stretch_sharpen_pool(img.reshape(-1), dst.reshape(-1), H, W, s, gh, gw, np.tile(gain.astype(np.float32), W),
                                         np.tile(offset.astype(np.float32), W), taps, np.float32(0.8), np.float32(5.0),
-                                        graysum, bmin, gray2sum, nbands, lo, hi)
+                                        graysum, bmin, gray2sum, nbands, b0, b1, within)
         assert np.abs(dst.astype(int) - sharp).max() <= 1  # float32 against float64 at the rounding and the gate
         assert (dst != sharp).mean() < 0.01
         _assert_block_statistics(dst, graysum, gray2sum, bmin, s)

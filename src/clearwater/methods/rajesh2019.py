@@ -530,11 +530,13 @@ def _first_pass_buffers(frame: np.ndarray, p: dict) -> tuple[np.ndarray, ...]:
     return np.empty(ghd * gwd, np.float32), np.empty(ghd * gwd, np.float32), np.empty(ghd * gwd * 3, np.uint8)
 
 
-def _fused_first_pass(frame: np.ndarray, stats: dict, p: dict, nbands: int = 0):
+def _fused_first_pass(frame: np.ndarray, stats: dict, p: dict, nbands: int = 0, within: bool = False):
     """Stretch, blur and combine in one pass over the frame (P of Eq. 6.1 unrounded, as
     the reference blurs it), pooled onto the dark grid: ``(call, nbands, outputs)``,
     where ``call(lo, hi)`` works bands ``lo .. hi - 1`` (``nbands`` default: 4 per numba
-    thread) and ``outputs`` = ``(S, graysum, gray2sum, smin)`` once every band is done."""
+    thread) and ``outputs`` = ``(S, graysum, gray2sum, smin)`` once every band is done.
+    ``within``: the limits are the frame's own extremes, so the stretch does not clip
+    (the faster form of :func:`~clearwater.ops._fused.stretch_sharpen_pool`)."""
     h, w = frame.shape[:2]
     s_d, ghd, gwd = _grids(h, w, p)[3:6]
     graysum, gray2sum, smin = _first_pass_buffers(frame, p)
@@ -546,7 +548,7 @@ def _fused_first_pass(frame: np.ndarray, stats: dict, p: dict, nbands: int = 0):
             np.float32(p["amount"]), np.float32(p["threshold"]), graysum, smin, gray2sum, nbands)
 
     def call(lo: int, hi: int) -> None:
-        _fused.stretch_sharpen_pool(*args, lo, hi)
+        _fused.stretch_sharpen_pool(*args, lo, hi, within)
 
     return call, nbands, (dst, graysum, gray2sum, smin)
 
@@ -650,9 +652,12 @@ PROCESS_BANDS = 16
 
 
 def _process(frame: np.ndarray, **p: Any) -> np.ndarray:
-    """``render(frame, estimate(frame))``, the same output, faster with 2 threads or more.
+    """``render(frame, estimate(frame))`` of one image, faster.
 
-    The render's first pass needs only the stretch limits of the estimate, so after the
+    Here the stretch limits are known to be the frame's own extremes (Eq. 6.1; not so in
+    a stream, whose limits are smoothed over frames), so the first pass takes its faster
+    form (``within``, the same values up to float32 rounding). The render's first pass
+    needs only the stretch limits of the estimate, so with 2 threads, after the
     read that gives them (:func:`_estimate_limits`) the estimate's grid work (A and the
     white, one-threaded, :func:`_estimate_grids`) runs on a helper thread while this one
     works bands of the first pass; the helper then takes bands too, as they come free, so
@@ -661,10 +666,14 @@ def _process(frame: np.ndarray, **p: Any) -> np.ndarray:
     slower than no overlap.) A stream, which smooths the estimate before rendering, goes
     through ``estimate`` and ``render``.
     """
-    if numba.get_num_threads() < 2 or not _fuses(frame, p):
+    if not _fuses(frame, p):
         return _render(frame, _estimate(frame, **p), **p)
     lim = _estimate_limits(frame, p, stretch=True)
-    call, nbands, first = _fused_first_pass(frame, lim, p, nbands=PROCESS_BANDS)
+    # Eq. 6.1's limits are the frame's own extremes: no value of this frame clips
+    call, nbands, first = _fused_first_pass(frame, lim, p, nbands=PROCESS_BANDS, within=p["clip_percent"] == 0.0)
+    if numba.get_num_threads() < 2:
+        call(0, nbands)
+        return _finish(frame, first, _estimate_grids(frame, p, lim, want_white=True), p)
     bands = itertools.count()  # next() is atomic under the GIL: each band goes to one thread
 
     def work_bands() -> None:

@@ -469,7 +469,7 @@ FUSED_BLUR_TAPS = 7
 
 @nb.njit(parallel=True, **_JIT_FAST)
 def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, grow, orow, taps, amount, threshold, graysum, bmin, gray2sum, nbands,
-                         band_lo, band_hi):  # pragma: no cover
+                         band_lo, band_hi, within):  # pragma: no cover
     """Eq. 6.1 stretch, Gaussian blur, unsharp combine and pooling onto the grid, in one
     read of the frame and one write of ``S``.
 
@@ -485,6 +485,15 @@ def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, grow, orow, taps, amount, th
     threads can share the bands as they come free. The taps are written out:
     with a loop over them (any radius) the row buffers were read and written once per
     tap and the pass took 11.3 ms at 1080p on one thread; unrolled, 7.4 (the chain 8.7).
+
+    ``within``: the caller knows that every value of the frame lies within the stretch's
+    limits (they are its own extremes, Eq. 6.1), so that the stretch does not clip and
+    is affine on the whole frame: then ``B = grow blur(I) + orow`` (the blur is linear),
+    the vertical pass reads the frame's uint8 rows (L1-resident) and no ring of float
+    rows is kept (1080p, alternated in one process, min ms: 5.7-6.9 -> 5.1-5.4 on 1
+    thread, 3.6 -> 3.0 on 2). The same values up to float32 rounding: at 1080p 69 of 6.2
+    million values moved, by the threshold's gate. A stream's smoothed limits may clip:
+    it passes False.
     """
     n3 = w * 3
     K = 7
@@ -500,7 +509,7 @@ def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, grow, orow, taps, amount, th
         ya = gi0 * s
         yb = min(gi1 * s, h)
         base = ya - 3  # the ring slot of row yy is (yy - base) % K, never negative
-        ring = np.empty(K * n3, np.float32)
+        ring = np.empty((1 if within else K) * n3, np.float32)  # (within: P of the current row only)
         vp = np.empty(n3 + 18, np.float32)  # the vertical pass, 3 reflected pixels each side
         rowsum = np.zeros(n3, np.uint16)
         rowmin = np.full(n3, 255, np.uint8)
@@ -508,29 +517,50 @@ def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, grow, orow, taps, amount, th
         scratch8 = np.empty((2, n3), np.uint8)
         scratch16 = np.empty((2, n3), np.uint16)
         sums = np.empty(gw * 3, np.uint16)
-        for yy in range(ya - 3, ya + 3):
-            o = ((yy - base) % K) * n3
-            _stretch_row(img, _reflect101(yy, h), n3, grow, orow, ring[o : o + n3])
+        if not within:
+            for yy in range(ya - 3, ya + 3):
+                o = ((yy - base) % K) * n3
+                _stretch_row(img, _reflect101(yy, h), n3, grow, orow, ring[o : o + n3])
         for y in range(ya, yb):
-            o = ((y + 3 - base) % K) * n3
-            _stretch_row(img, _reflect101(y + 3, h), n3, grow, orow, ring[o : o + n3])
-            o0 = ((y - 3 - base) % K) * n3
-            o1 = ((y - 2 - base) % K) * n3
-            o2 = ((y - 1 - base) % K) * n3
-            o3 = ((y - base) % K) * n3
-            o4 = ((y + 1 - base) % K) * n3
-            o5 = ((y + 2 - base) % K) * n3
-            o6 = ((y + 3 - base) % K) * n3
-            p0 = ring[o0 : o0 + n3]
-            p1 = ring[o1 : o1 + n3]
-            p2 = ring[o2 : o2 + n3]
-            pc = ring[o3 : o3 + n3]
-            p4 = ring[o4 : o4 + n3]
-            p5 = ring[o5 : o5 + n3]
-            p6 = ring[o6 : o6 + n3]
             vc = vp[9 : 9 + n3]
-            for i in range(n3):
-                vc[i] = k0 * pc[i] + k1 * (p2[i] + p4[i]) + k2 * (p1[i] + p5[i]) + k3 * (p0[i] + p6[i])
+            if within:
+                q0 = _reflect101(y - 3, h) * n3
+                q1 = _reflect101(y - 2, h) * n3
+                q2 = _reflect101(y - 1, h) * n3
+                q4 = _reflect101(y + 1, h) * n3
+                q5 = _reflect101(y + 2, h) * n3
+                q6 = _reflect101(y + 3, h) * n3
+                i0 = img[q0 : q0 + n3]
+                i1 = img[q1 : q1 + n3]
+                i2 = img[q2 : q2 + n3]
+                ic = img[y * n3 : (y + 1) * n3]
+                i4 = img[q4 : q4 + n3]
+                i5 = img[q5 : q5 + n3]
+                i6 = img[q6 : q6 + n3]
+                pc = ring[0:n3]  # (unused: P is formed in the combine)
+                for i in range(n3):  # the blur of I here; of P = grow I + orow in the combine
+                    vc[i] = (k0 * np.float32(ic[i]) + k1 * (np.float32(i2[i]) + np.float32(i4[i]))
+                             + k2 * (np.float32(i1[i]) + np.float32(i5[i])) + k3 * (np.float32(i0[i]) + np.float32(i6[i])))
+            else:
+                ic = img[y * n3 : (y + 1) * n3]
+                o = ((y + 3 - base) % K) * n3
+                _stretch_row(img, _reflect101(y + 3, h), n3, grow, orow, ring[o : o + n3])
+                o0 = ((y - 3 - base) % K) * n3
+                o1 = ((y - 2 - base) % K) * n3
+                o2 = ((y - 1 - base) % K) * n3
+                o3 = ((y - base) % K) * n3
+                o4 = ((y + 1 - base) % K) * n3
+                o5 = ((y + 2 - base) % K) * n3
+                o6 = ((y + 3 - base) % K) * n3
+                p0 = ring[o0 : o0 + n3]
+                p1 = ring[o1 : o1 + n3]
+                p2 = ring[o2 : o2 + n3]
+                pc = ring[o3 : o3 + n3]
+                p4 = ring[o4 : o4 + n3]
+                p5 = ring[o5 : o5 + n3]
+                p6 = ring[o6 : o6 + n3]
+                for i in range(n3):
+                    vc[i] = k0 * pc[i] + k1 * (p2[i] + p4[i]) + k2 * (p1[i] + p5[i]) + k3 * (p0[i] + p6[i])
             for k in range(1, 4):  # pixel -k is pixel k, pixel w-1+k is pixel w-1-k
                 for c in range(3):
                     vp[3 * (3 - k) + c] = vp[3 * (3 + k) + c]
@@ -545,7 +575,11 @@ def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, grow, orow, taps, amount, th
             if s == 2:  # the usual dark grid: statistics from the block's two rows at its end
                 for i in range(n3):
                     b = k0 * vc[i] + k1 * (vq[i] + vd[i]) + k2 * (vb[i] + ve[i]) + k3 * (va[i] + vf[i])
-                    v = pc[i]
+                    if within:  # (loop-invariant: LLVM makes two loops of it)
+                        v = min(max(np.float32(ic[i]) * grow[i] + orow[i], lo), hi)
+                        b = b * grow[i] + orow[i]
+                    else:
+                        v = pc[i]
                     d = v - b
                     rd[i] = np.uint8(np.int32(min(max(v + np.float32(abs(d) >= threshold) * amount * d, lo), hi) + half))
                 if y % 2 == 1 or y == h - 1:
@@ -555,7 +589,11 @@ def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, grow, orow, taps, amount, th
                 continue
             for i in range(n3):
                 b = k0 * vc[i] + k1 * (vq[i] + vd[i]) + k2 * (vb[i] + ve[i]) + k3 * (va[i] + vf[i])
-                v = pc[i]
+                if within:
+                    v = min(max(np.float32(ic[i]) * grow[i] + orow[i], lo), hi)
+                    b = b * grow[i] + orow[i]
+                else:
+                    v = pc[i]
                 d = v - b
                 u = np.uint8(np.int32(min(max(v + np.float32(abs(d) >= threshold) * amount * d, lo), hi) + half))
                 rd[i] = u
