@@ -9,6 +9,10 @@ The baseline is the straightforward careful dehazer: dark channel by ``cv2.erode
 atmospheric light by ``np.argpartition``, a float32 box-filter guided filter at full
 resolution (radius 60, eps 1e-4), recovery in float32.
 
+The rajesh2019 figures time one image as ``clearwater.enhance`` does (``Method.run``: the
+estimate's grid work beside the first pass); a row below gives a stream's path at 1080p
+(``estimate`` then ``render``, as the video and ROS tools call them).
+
 With 2 or more threads it also reports the throughput with that many frames in flight
 (one thread per frame, kernels single-threaded: wall time / frames, and the latency of
 one frame meanwhile); the target's figure stays the median latency of one frame.
@@ -115,6 +119,7 @@ def main() -> int:
     f1080 = synthetic_frame(1920, 1080)
     f4k = synthetic_frame(3840, 2160)
     t1080 = time_method("rajesh2019", f1080, frames=args.frames, warmup=3)
+    t1080s = time_method("rajesh2019", f1080, frames=args.frames, warmup=3, stream=True)
     t4k = time_method("rajesh2019", f4k, frames=max(5, args.frames // 3), warmup=2)
     t600 = time_method("rajesh2019", synthetic_frame(600, 400), frames=args.frames, warmup=3)
     flight = time_method_in_flight("rajesh2019", f1080, frames=args.frames, warmup=2, workers=used) if used >= 2 else None
@@ -125,6 +130,7 @@ def main() -> int:
     ratio_cpu = base_cpu / t1080["cpu_ms_per_frame"]
     rows.append(("rajesh2019 600x400", r600, "ms", None, t600["cpu_ms_per_frame"]))
     rows.append(("rajesh2019 1920x1080", r1080, "ms", TARGET_1080P_MS, t1080["cpu_ms_per_frame"]))
+    rows.append(("  1080p, a stream's estimate + render", t1080s["ms_per_frame"], "ms", None, t1080s["cpu_ms_per_frame"]))
     rows.append(("rajesh2019 3840x2160", r4k, "ms", TARGET_4K_MS, t4k["cpu_ms_per_frame"]))
     if flight is not None:
         # throughput, not latency: wall time / frames with `used` frames in flight
@@ -154,7 +160,7 @@ def main() -> int:
         print("note: peak RSS mark could not be reset; memory figure is an upper bound")
     if args.json:
         print(json.dumps({"threads": used, "load_average": load, "ms_600x400": r600, "ms_1080p": r1080, "ms_4k": r4k,
-                          "cpu_ms_1080p": t1080["cpu_ms_per_frame"],
+                          "cpu_ms_1080p": t1080["cpu_ms_per_frame"], "stream_ms_1080p": t1080s["ms_per_frame"],
                           "in_flight_ms_per_frame_1080p": None if flight is None else flight["ms_per_frame"],
                           "in_flight_latency_ms_1080p": None if flight is None else flight["latency_ms"], "cpu_ms_4k": t4k["cpu_ms_per_frame"],
                           "baseline_ms_1080p": base, "baseline_cpu_ms_1080p": base_cpu, "ratio": ratio,
