@@ -639,10 +639,15 @@ def _render(frame: np.ndarray, stats: dict, **p: Any) -> np.ndarray:
     return _finish(frame, _first_pass(frame, stats, p, stretch=True, sharpen=True), stats, p)
 
 
-def _finish(frame: np.ndarray, first: tuple[np.ndarray, ...], stats: dict, p: dict) -> np.ndarray:
-    """The render after its first pass: dehazing, the adaptation, the optional balance."""
-    m = matrix_rgb_adaptation(np.maximum(np.asarray(stats["white"], dtype=np.float64), MIN_WHITE), cat=p["cat"])
-    out = _dehaze_rest(frame, first, stats, p, m)
+def _adaptation(stats: dict, p: dict) -> np.ndarray:
+    """The von Kries adaptation from the estimated white, one 3x3 on linear RGB."""
+    return matrix_rgb_adaptation(np.maximum(np.asarray(stats["white"], dtype=np.float64), MIN_WHITE), cat=p["cat"])
+
+
+def _finish(frame: np.ndarray, first: tuple[np.ndarray, ...], stats: dict, p: dict, m: np.ndarray | None = None) -> np.ndarray:
+    """The render after its first pass: dehazing, the adaptation (``m``, else from the
+    white), the optional balance."""
+    out = _dehaze_rest(frame, first, stats, p, _adaptation(stats, p) if m is None else m)
     return _fast_balance(out, p["balance_clip"]) if p["balance"] else out
 
 
@@ -680,15 +685,16 @@ def _process(frame: np.ndarray, **p: Any) -> np.ndarray:
         while (b := next(bands)) < nbands:
             call(b, b + 1)
 
-    def grids_then_bands() -> dict:
+    def grids_then_bands() -> tuple[dict, np.ndarray]:
         stats = _estimate_grids(frame, p, lim, want_white=True)
+        m = _adaptation(stats, p)
         work_bands()
-        return stats
+        return stats, m
 
     job = helper_pool(1).submit(_one_thread, grids_then_bands)
     _one_thread(work_bands)
-    stats = job.result()
-    return _finish(frame, first, stats, p)
+    stats, m = job.result()
+    return _finish(frame, first, stats, p, m)
 
 
 def _ref_dehaze(x: np.ndarray, atm: np.ndarray, p: dict) -> np.ndarray:
@@ -786,7 +792,7 @@ def _estimate_cc(frame: np.ndarray, **p: Any) -> dict[str, np.ndarray]:
 
 
 def _render_cc(frame: np.ndarray, stats: dict, **p: Any) -> np.ndarray:
-    m = matrix_rgb_adaptation(np.maximum(np.asarray(stats["white"], dtype=np.float64), MIN_WHITE), cat=p["cat"])
+    m = _adaptation(stats, p)
     h, w = frame.shape[:2]
     out = np.empty_like(frame)
     _fused.colour_matrix_u8(frame.reshape(-1), out.reshape(-1), h, w, m.astype(np.float32).reshape(-1), _DEC8, _ENC)
