@@ -463,54 +463,24 @@ def _pool_2x2(r0, r1, two_rows, w, gw, bmin_row, graysum_row, gray2_row):  # pra
 
 
 @nb.njit(**_JIT_FAST)
-def _pool_3x3(r0, r1, r2, k1, k2, w, bmin_row, graysum_row, gray2_row, tmin, tsum, lsq):  # pragma: no cover - compiled
+def _pool_3x3(r0, r1, r2, k1, k2, w, bmin_row, graysum_row, gray2_row, bmax_row, bsum_row, lsq):  # pragma: no cover - compiled
     """The block statistics of :func:`_pool_block_row` for 3 x 3 blocks straight from the
-    block's three interleaved uint8 rows (the 3 px dark grid at 4K), as :func:`_stats_3x3`
-    does for the estimate: a last block row of fewer rows repeats ``r0`` with weight
-    ``k1`` / ``k2`` 0 in the sums. The rows combined element by element, the squared luma
-    per pixel, then each block's three columns; ``tmin``, ``tsum`` (3 w) and ``lsq`` (w):
-    scratch from the caller. No per-column accumulators to update on every row (as the
-    2 x 2 case, :func:`_pool_2x2`)."""
-    n3 = w * 3
-    m1 = np.uint16(1) if k1 > 0 else np.uint16(0)
-    m2 = np.uint16(1) if k2 > 0 else np.uint16(0)
-    for i in range(n3):
-        a, b, d = r0[i], r1[i], r2[i]
-        tmin[i] = min(a, min(b, d))
-        tsum[i] = np.uint16(a) + m1 * np.uint16(b) + m2 * np.uint16(d)
+    block's three interleaved uint8 rows (the 3 px dark grid at 4K): the per-channel
+    minimum and sums by :func:`_stats_3x3` (a last block row of fewer rows repeats ``r0``
+    with weight ``k1`` / ``k2`` 0), the luma of the sums, and the squared luma per pixel
+    summed over each block's three columns. No per-column accumulators to update on every
+    row (as the 2 x 2 case, :func:`_pool_2x2`). ``bmax_row``, ``bsum_row`` (3 gw) and
+    ``lsq`` (w): scratch from the caller."""
+    _stats_3x3(r0, r1, r2, k1, k2, w, bmin_row, bmax_row, bsum_row)
     for x in range(w):
         g0 = _LR * np.float32(r0[3 * x]) + _LG * np.float32(r0[3 * x + 1]) + _LB * np.float32(r0[3 * x + 2])
         g1 = _LR * np.float32(r1[3 * x]) + _LG * np.float32(r1[3 * x + 1]) + _LB * np.float32(r1[3 * x + 2])
         g2 = _LR * np.float32(r2[3 * x]) + _LG * np.float32(r2[3 * x + 1]) + _LB * np.float32(r2[3 * x + 2])
         lsq[x] = g0 * g0 + k1 * (g1 * g1) + k2 * (g2 * g2)
-    nf = w // 3
-    u1, u2, u3, u4, u5, u6, u7, u8, u9 = (np.uint64(1), np.uint64(2), np.uint64(3), np.uint64(4), np.uint64(5),
-                                          np.uint64(6), np.uint64(7), np.uint64(8), np.uint64(9))
-    for j in range(nf):
-        uj = np.uint64(j)
-        q = uj * u9
-        o = uj * u3
-        bmin_row[o] = min(tmin[q], min(tmin[q + u3], tmin[q + u6]))
-        bmin_row[o + u1] = min(tmin[q + u1], min(tmin[q + u4], tmin[q + u7]))
-        bmin_row[o + u2] = min(tmin[q + u2], min(tmin[q + u5], tmin[q + u8]))
-        s0 = np.float32(tsum[q] + tsum[q + u3] + tsum[q + u6])
-        s1 = np.float32(tsum[q + u1] + tsum[q + u4] + tsum[q + u7])
-        s2 = np.float32(tsum[q + u2] + tsum[q + u5] + tsum[q + u8])
-        graysum_row[j] = _LR * s0 + _LG * s1 + _LB * s2
-        gray2_row[j] = lsq[o] + lsq[o + u1] + lsq[o + u2]
-    if nf * 3 < w:  # a last block of one or two columns
-        acc = np.zeros(3, np.float32)
-        sq = np.float32(0.0)
-        for c in range(3):
-            lo = np.uint8(255)
-            for x in range(nf * 3, w):
-                lo = min(lo, tmin[3 * x + c])
-                acc[c] += np.float32(tsum[3 * x + c])
-            bmin_row[3 * nf + c] = lo
-        for x in range(nf * 3, w):
-            sq += lsq[x]
-        graysum_row[nf] = _LR * acc[0] + _LG * acc[1] + _LB * acc[2]
-        gray2_row[nf] = sq
+    gw = graysum_row.shape[0]
+    for j in range(gw):
+        graysum_row[j] = _LR * bsum_row[3 * j] + _LG * bsum_row[3 * j + 1] + _LB * bsum_row[3 * j + 2]
+    _pool_plane(lsq, w, 3, gray2_row)
 
 
 #: Taps of the blur :func:`stretch_sharpen_pool` computes (``2 R + 1``, R = 3: the
@@ -569,6 +539,7 @@ def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, grow, orow, taps, amount, th
         scratch16 = np.empty((2, n3), np.uint16)
         sums = np.empty(gw * 3, np.uint16)
         lsq = np.empty(w, np.float32)
+        bsum3 = np.empty(gw * 3, np.float32)
         if not within:
             for yy in range(ya - 3, ya + 3):
                 o = ((yy - base) % K) * n3
@@ -658,7 +629,7 @@ def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, grow, orow, taps, amount, th
                     ra = dst[(y0 + 1) * n3 : (y0 + 2) * n3] if ka > 0 else r0
                     rb = rd if kb > 0 else r0
                     _pool_3x3(r0, ra, rb, ka, kb, w, bmin[gi * gw * 3 : (gi + 1) * gw * 3], graysum[gi * gw : (gi + 1) * gw],
-                              gray2sum[gi * gw : (gi + 1) * gw], scratch8[0], scratch16[0], lsq)
+                              gray2sum[gi * gw : (gi + 1) * gw], scratch8[0][: gw * 3], bsum3, lsq)
                 continue
             for i in range(n3):
                 b = k0 * vc[i] + k1 * (vq[i] + vd[i]) + k2 * (vb[i] + ve[i]) + k3 * (va[i] + vf[i])
