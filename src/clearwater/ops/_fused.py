@@ -595,31 +595,21 @@ def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, grow, orow, taps, amount, th
             ve = vp[15 : 15 + n3]
             vf = vp[18 : 18 + n3]
             rd = dst[y * n3 : (y + 1) * n3]
+            for i in range(n3):
+                b = k0 * vc[i] + k1 * (vq[i] + vd[i]) + k2 * (vb[i] + ve[i]) + k3 * (va[i] + vf[i])
+                if within:  # (loop-invariant: LLVM makes two loops of it)
+                    v = min(max(np.float32(ic[i]) * grow[i] + orow[i], lo), hi)
+                    b = b * grow[i] + orow[i]
+                else:
+                    v = pc[i]
+                d = v - b
+                rd[i] = np.uint8(np.int32(min(max(v + np.float32(abs(d) >= threshold) * amount * d, lo), hi) + half))
             if s == 2:  # the usual dark grid: statistics from the block's two rows at its end
-                for i in range(n3):
-                    b = k0 * vc[i] + k1 * (vq[i] + vd[i]) + k2 * (vb[i] + ve[i]) + k3 * (va[i] + vf[i])
-                    if within:  # (loop-invariant: LLVM makes two loops of it)
-                        v = min(max(np.float32(ic[i]) * grow[i] + orow[i], lo), hi)
-                        b = b * grow[i] + orow[i]
-                    else:
-                        v = pc[i]
-                    d = v - b
-                    rd[i] = np.uint8(np.int32(min(max(v + np.float32(abs(d) >= threshold) * amount * d, lo), hi) + half))
                 if y % 2 == 1 or y == h - 1:
                     gi = y // 2
                     _pool_2x2(dst[2 * gi * n3 : (2 * gi + 1) * n3], rd, y % 2 == 1, w, gw, bmin[gi * gw * 3 : (gi + 1) * gw * 3], graysum[gi * gw : (gi + 1) * gw],
                               gray2sum[gi * gw : (gi + 1) * gw])
-                continue
-            if s == 3:  # the 4K dark grid: the same from the block's three rows
-                for i in range(n3):
-                    b = k0 * vc[i] + k1 * (vq[i] + vd[i]) + k2 * (vb[i] + ve[i]) + k3 * (va[i] + vf[i])
-                    if within:
-                        v = min(max(np.float32(ic[i]) * grow[i] + orow[i], lo), hi)
-                        b = b * grow[i] + orow[i]
-                    else:
-                        v = pc[i]
-                    d = v - b
-                    rd[i] = np.uint8(np.int32(min(max(v + np.float32(abs(d) >= threshold) * amount * d, lo), hi) + half))
+            elif s == 3:  # the 4K dark grid: the same from the block's three rows
                 if y % 3 == 2 or y == h - 1:
                     gi = y // 3
                     y0 = 3 * gi
@@ -630,27 +620,19 @@ def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, grow, orow, taps, amount, th
                     rb = rd if kb > 0 else r0
                     _pool_3x3(r0, ra, rb, ka, kb, w, bmin[gi * gw * 3 : (gi + 1) * gw * 3], graysum[gi * gw : (gi + 1) * gw],
                               gray2sum[gi * gw : (gi + 1) * gw], scratch8[0][: gw * 3], bsum3, lsq)
-                continue
-            for i in range(n3):
-                b = k0 * vc[i] + k1 * (vq[i] + vd[i]) + k2 * (vb[i] + ve[i]) + k3 * (va[i] + vf[i])
-                if within:
-                    v = min(max(np.float32(ic[i]) * grow[i] + orow[i], lo), hi)
-                    b = b * grow[i] + orow[i]
-                else:
-                    v = pc[i]
-                d = v - b
-                u = np.uint8(np.int32(min(max(v + np.float32(abs(d) >= threshold) * amount * d, lo), hi) + half))
-                rd[i] = u
-                rowsum[i] += np.uint16(u)
-                rowmin[i] = min(rowmin[i], u)
-            _add_luma_squares(rd, w, rowsq)
-            if (y + 1) % s == 0 or y == h - 1:  # the last row of grid row y // s
-                gi = y // s
-                _pool_block_row(rowmin, rowsum, rowsq, w, s, gw, bmin[gi * gw * 3 : (gi + 1) * gw * 3], graysum[gi * gw : (gi + 1) * gw],
-                                gray2sum[gi * gw : (gi + 1) * gw], scratch8, scratch16, sums)
-                rowsum[:] = 0
-                rowmin[:] = 255
-                rowsq[:] = 0
+            else:  # any other grid: per-column accumulators over the block's rows
+                for i in range(n3):
+                    u = rd[i]
+                    rowsum[i] += np.uint16(u)
+                    rowmin[i] = min(rowmin[i], u)
+                _add_luma_squares(rd, w, rowsq)
+                if (y + 1) % s == 0 or y == h - 1:  # the last row of grid row y // s
+                    gi = y // s
+                    _pool_block_row(rowmin, rowsum, rowsq, w, s, gw, bmin[gi * gw * 3 : (gi + 1) * gw * 3], graysum[gi * gw : (gi + 1) * gw],
+                                    gray2sum[gi * gw : (gi + 1) * gw], scratch8, scratch16, sums)
+                    rowsum[:] = 0
+                    rowmin[:] = 255
+                    rowsq[:] = 0
 
 
 @nb.njit(parallel=True, **_JIT_FAST)
