@@ -66,6 +66,7 @@ def main() -> None:
     grow, orow = np.tile(gain.astype(np.float32), w), np.tile(offset.astype(np.float32), w)
     taps = R._gaussian_taps(p["sigma"]).reshape(-1)
     stages = {
+        "run (one image: estimate + render overlapped)": lambda: m.run(img, **p),
         "estimate (all)": lambda: m.estimate(img, **p),
         "render (all)": lambda: m.render(img, st, **p),
         "  block_stats (estimate pass)": lambda: _fused.block_stats(img.reshape(-1), h, w, s_d, ghd, gwd, bmin, bmax, bsum),
@@ -73,6 +74,9 @@ def main() -> None:
         "  stretch+blur+sharpen+pool (fused)": lambda: _fused.stretch_sharpen_pool(
             img.reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd, grow, orow, taps, np.float32(0.8), np.float32(5.0), graysum, bmin,
             graysum.copy(), min(ghd, 4 * a.threads), 0, min(ghd, 4 * a.threads), False),
+        "  the same, the fast form (within)": lambda: _fused.stretch_sharpen_pool(
+            img.reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd, grow, orow, taps, np.float32(0.8), np.float32(5.0), graysum, bmin,
+            graysum.copy(), min(ghd, 4 * a.threads), 0, min(ghd, 4 * a.threads), True),
         "  (chain) stretch (affine_u8)": lambda: R._stretch_u8(img, st["low"], st["high"]),
         "  (chain) blur (sepFilter2D)": lambda: cv2.sepFilter2D(src, -1, R._gaussian_taps(p["sigma"]), R._gaussian_taps(p["sigma"]), borderType=cv2.BORDER_REFLECT_101),
         "  (chain) sharpen_and_pool": lambda: _fused.sharpen_and_pool(src.reshape(-1), blur.reshape(-1), dst.reshape(-1), h, w, s_d,
@@ -85,10 +89,10 @@ def main() -> None:
                                                                cx0, cx1, cwx, atm, np.float32(0.1)),
         "  copy of the frame": lambda: img.copy(),
     }
-    print(f"{w}x{h}, {a.threads} thread(s), grid {s}                wall ms     CPU ms     min ms")
+    print(f"{w}x{h}, {a.threads} thread(s), grid {s}                          wall ms     CPU ms     min ms")
     for name, fn in stages.items():
         wall, cpu, mn = _t(fn, a.reps)
-        print(f"{name:<36} {wall:10.2f} {cpu:10.2f} {mn:10.2f}")
+        print(f"{name:<46} {wall:10.2f} {cpu:10.2f} {mn:10.2f}")
 
 
 if __name__ == "__main__":
