@@ -427,7 +427,8 @@ GF_SPLIT_CELLS = 20000
 def _grid_guided_coefficients(gray: np.ndarray, t: np.ndarray, radius: int, eps: float,
                                gray2: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """:func:`_guided_rows` over the whole grid, as two halves of rows when the grid has
-    at least ``8 radius`` rows: each half with the ``2 radius`` rows beyond it that its
+    at least ``8 radius`` rows and :data:`GF_SPLIT_CELLS` cells: each half with the
+    ``2 radius`` rows beyond it that its
     two box filters read, the rows it does not own dropped. With 2 threads the halves run
     at once (1080p: the one-threaded OpenCV box filters were the largest serial step of
     the render); with 1, one after the other, so that the output does not depend on the
