@@ -530,7 +530,7 @@ def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, grow, orow, taps, amount, th
         ya = gi0 * s
         yb = min(gi1 * s, h)
         base = ya - 3  # the ring slot of row yy is (yy - base) % K, never negative
-        ring = np.empty((1 if within else K) * n3, np.float32)  # (within: P of the current row only)
+        ring = np.empty(1 if within else K * n3, np.float32)  # (the within form keeps no ring)
         vp = np.empty(n3 + 18, np.float32)  # the vertical pass, 3 reflected pixels each side
         rowsum = np.zeros(n3, np.uint16)
         rowmin = np.full(n3, 255, np.uint8)
@@ -560,7 +560,7 @@ def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, grow, orow, taps, amount, th
                 i4 = img[q4 : q4 + n3]
                 i5 = img[q5 : q5 + n3]
                 i6 = img[q6 : q6 + n3]
-                pc = ring[0:n3]  # (unused: P is formed in the combine)
+                pc = ring[0:1]  # (not read: P is formed in the combine)
                 for i in range(n3):  # the blur of I here; of P = grow I + orow in the combine
                     vc[i] = (k0 * np.float32(ic[i]) + k1 * (np.float32(i2[i]) + np.float32(i4[i]))
                              + k2 * (np.float32(i1[i]) + np.float32(i5[i])) + k3 * (np.float32(i0[i]) + np.float32(i6[i])))
