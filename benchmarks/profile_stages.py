@@ -51,8 +51,8 @@ def main() -> None:
     dst = blur.copy()
     out = np.empty_like(img)
     bmin = np.empty(ghd * gwd * 3, np.uint8)
-    bmax = np.empty(ghd * gwd * 3, np.uint8)
-    bsum = np.empty(ghd * gwd * 3, np.float32)
+    ghw, gww = R._grid_geometry(h, w, s * R.WHITE_GRID)
+    wsum = np.empty(ghw * gww * 3, np.float32)
     graysum = np.empty(ghd * gwd, np.float32)
     gray = np.full((gh, gw), 0.5, np.float32)
     ry0, ry1, rwy = _fused.grid_axis(h, s, gh)
@@ -65,11 +65,14 @@ def main() -> None:
     gain, offset = R._stretch_affine(st["low"], st["high"])
     grow, orow = np.tile(gain.astype(np.float32), w), np.tile(offset.astype(np.float32), w)
     taps = R._gaussian_taps(p["sigma"]).reshape(-1)
+    lim = R._estimate_limits(img, p, stretch=True)
     stages = {
         "run (one image: estimate + render overlapped)": lambda: m.run(img, **p),
         "estimate (all)": lambda: m.estimate(img, **p),
         "render (all)": lambda: m.render(img, st, **p),
-        "  block_stats (estimate pass)": lambda: _fused.block_stats(img.reshape(-1), h, w, s_d, ghd, gwd, bmin, bmax, bsum),
+        "  frame extremes (the limits)": lambda: R._frame_limits(img),
+        "  block_min_sums (estimate pass)": lambda: _fused.block_min_sums(img.reshape(-1), h, w, s_d, gwd, s * R.WHITE_GRID // s_d, bmin, wsum),
+        "  estimate's grid work": lambda: R._estimate_grids(img, p, lim, want_white=True),
         "  histogram3 (clip_percent>0)": lambda: R._histogram_limits(img, 0.5),
         "  stretch+blur+sharpen+pool (fused)": lambda: _fused.stretch_sharpen_pool(
             img.reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd, grow, orow, taps, np.float32(0.8), np.float32(5.0), graysum, bmin,

@@ -239,21 +239,6 @@ def test_fast_atmospheric_light_equals_the_shared_grid_definition(real_images):
         np.testing.assert_allclose(m.estimate(img, **p)["atmospheric"], ref, atol=4e-3, err_msg=name)
 
 
-@pytest.mark.parametrize("f", [2, 3, 4, 8])
-@pytest.mark.parametrize("channels", [0, 3])
-def test_grid_sum_pool_equals_padded_block_sums(f, channels):
-    from clearwater.methods.rajesh2019 import _sum_pool
-
-    rng = np.random.default_rng(f)
-    shape = (37, 53, channels) if channels else (37, 53)
-    x = rng.random(shape).astype(np.float32)
-    gh, gw = -(-37 // f), -(-53 // f)
-    pad = np.zeros((gh * f, gw * f) + shape[2:])
-    pad[:37, :53] = x
-    ref = pad.reshape((gh, f, gw, f) + shape[2:]).sum(axis=(1, 3))
-    np.testing.assert_allclose(_sum_pool(x, f, gh, gw), ref, rtol=1e-5)
-
-
 @pytest.mark.parametrize("threads", [1, 2])
 def test_process_is_render_of_estimate(real_images, threads):
     # the one-image path (the estimate's grid work beside the first pass, bands shared by

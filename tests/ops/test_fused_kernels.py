@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import cv2
 import numpy as np
 import pytest
@@ -113,34 +115,45 @@ def test_sharpen_and_pool_without_sharpening_pools_the_input():
     _assert_block_statistics(src, graysum, gray2sum, bmin)
 
 
-@pytest.mark.parametrize("s", [1, 2, 3, 4, 16])
-def test_block_stats_equal_block_pool(s):
-    img = _frame()
-    img[3, 7, 1] = 0  # isolated extremes in one channel only
-    img[30, 50, 2] = 255
-    gh, gw = -(-H // s), -(-W // s)
-    bmin = np.empty(gh * gw * 3, np.uint8)
-    bmax = np.empty(gh * gw * 3, np.uint8)
-    bsum = np.empty(gh * gw * 3, np.float32)
-    _fused.block_stats(img.reshape(-1), H, W, s, gh, gw, bmin, bmax, bsum)
-    np.testing.assert_array_equal(bmin.reshape(gh, gw, 3), block_pool(img, factor=s, reduce="min"))
-    np.testing.assert_array_equal(bmax.reshape(gh, gw, 3), block_pool(img, factor=s, reduce="max"))
-    counts = np.array([[min(s, H - i * s) * min(s, W - j * s) for j in range(gw)] for i in range(gh)])[..., None]
-    np.testing.assert_allclose(bsum.reshape(gh, gw, 3) / counts, block_pool(img, factor=s, reduce="mean"), rtol=1e-6)
+def _block_sums(img, s):
+    gh, gw = -(-img.shape[0] // s), -(-img.shape[1] // s)
+    pad = np.zeros((gh * s, gw * s, 3))
+    pad[: img.shape[0], : img.shape[1]] = img
+    return pad.reshape(gh, s, gw, s, 3).sum(axis=(1, 3))
 
 
-@pytest.mark.parametrize("h, w", [(38, 53), (39, 52), (3, 4)])  # last block rows of 2, 3, 3 rows
-def test_block_stats_3x3_on_other_sides(h, w):
+@pytest.mark.parametrize("h, w", [(H, W), (38, 53), (39, 52), (3, 4)])  # last blocks of every size
+@pytest.mark.parametrize("s, f", [(1, 3), (1, 5), (2, 8), (3, 8), (4, 2), (16, 1)])
+def test_block_min_sums_equal_block_pool(h, w, s, f):
     img = _frame(h, w)
-    gh, gw = -(-h // 3), -(-w // 3)
+    img[1, 2, 1] = 0  # isolated extremes in one channel only
+    img[-1, -1, 2] = 255
+    gh, gw = -(-h // s), -(-w // s)
+    gh2, gw2 = -(-h // (s * f)), -(-w // (s * f))
     bmin = np.empty(gh * gw * 3, np.uint8)
-    bmax = np.empty(gh * gw * 3, np.uint8)
-    bsum = np.empty(gh * gw * 3, np.float32)
-    _fused.block_stats(img.reshape(-1), h, w, 3, gh, gw, bmin, bmax, bsum)
-    np.testing.assert_array_equal(bmin.reshape(gh, gw, 3), block_pool(img, factor=3, reduce="min"))
-    np.testing.assert_array_equal(bmax.reshape(gh, gw, 3), block_pool(img, factor=3, reduce="max"))
-    counts = np.array([[min(3, h - i * 3) * min(3, w - j * 3) for j in range(gw)] for i in range(gh)])[..., None]
-    np.testing.assert_allclose(bsum.reshape(gh, gw, 3) / counts, block_pool(img, factor=3, reduce="mean"), rtol=1e-6)
+    wsum = np.empty(gh2 * gw2 * 3, np.float32)
+    _fused.block_min_sums(img.reshape(-1), h, w, s, gw, f, bmin, wsum)
+    np.testing.assert_array_equal(bmin.reshape(gh, gw, 3), block_pool(img, factor=s, reduce="min"))
+    np.testing.assert_array_equal(wsum.reshape(gh2, gw2, 3), _block_sums(img, s * f))  # integer sums: exact
+
+
+@pytest.mark.parametrize("s", [1, 2, 3])
+def test_top_mean_blocks_is_the_mean_of_the_brightest_cells(s):
+    img = _frame(38, 53)
+    gh, gw = -(-38 // s), -(-53 // s)
+    means = _block_sums(img, s) / (_block_sums(np.ones_like(img), s) * 255.0)
+    cases = [RNG.permutation(np.arange(gh * gw) % 200).astype(np.uint8),  # values repeat: ties
+             np.full(gh * gw, 77, np.uint8),  # every cell tied
+             (np.arange(gh * gw) // 70 % 3 * 100).astype(np.uint8)]  # long runs: whole chunks above, others below
+    for dark, n in itertools.product(cases, (1, 7, 40, 150, gh * gw)):
+        out = np.empty(3)
+        _fused.top_mean_blocks(dark, img.reshape(-1), 38, 53, s, n, out)
+        order = np.argsort(-dark.astype(int), kind="stable")
+        thr = dark[order[n - 1]]
+        above, tied = dark > thr, dark == thr
+        # the cells above the threshold, and the tied ones with equal weight for the rest
+        ref = (means.reshape(-1, 3)[above].sum(0) + means.reshape(-1, 3)[tied].mean(0) * (n - above.sum())) / n
+        np.testing.assert_allclose(out, ref, rtol=1e-12)
 
 
 def test_block_mean_norm_min_is_the_pooled_dark_channel_of_i_over_a():

@@ -178,21 +178,6 @@ def dark_grid_factor(s: int) -> int:
     return 2 if s % 2 == 0 and s >= 4 else 1
 
 
-def _sum_pool(x: np.ndarray, f: int, gh: int, gw: int) -> np.ndarray:
-    """Sums over ``f x f`` cells of a fine grid ``x`` (ghd, gwd[, c]) onto the coarse
-    (gh, gw[, c]) grid (the far cells clipped)."""
-    if f == 1:
-        return x
-    c = x.shape[2] if x.ndim == 3 else 1
-    if f % 2 == 0 and f > 2 and (c != 3 or f & (f - 1)):
-        # by halvings: the kernel's 2 x 2 case vectorises, its general case does not (for
-        # 3 channels and a power of two the kernel sums rows, then halves the columns)
-        return _sum_pool(_sum_pool(x, 2, -(-x.shape[0] // 2), -(-x.shape[1] // 2)), f // 2, gh, gw)
-    out = np.empty((gh, gw) + x.shape[2:], np.float32)
-    _fused.sum_pool(np.ascontiguousarray(x, np.float32).reshape(-1), x.shape[1], c, f, gh, gw, out.reshape(-1))
-    return out
-
-
 def _white(encoded: np.ndarray, p: dict) -> np.ndarray:
     """The white in linear light: the estimator on the sRGB-encoded pixels, then decoded."""
     w = estimate_white(encoded, method=p["white"], percentile=p["white_percentile"])
@@ -275,15 +260,6 @@ def _stretch_affine(low: np.ndarray, high: np.ndarray) -> tuple[np.ndarray, np.n
     return gain, np.where(ok, -255.0 * lo * gain, 0.0)
 
 
-def _grid_dark(pmin: np.ndarray, k: int) -> np.ndarray:
-    """The dark channel on a grid from the min-pooled (g, g', 3) uint8 image: the minimum
-    over the channels, then the erosion over ``k`` cells (flat, uint8)."""
-    g, g2 = pmin.shape[:2]
-    m = np.empty((g, g2), np.uint8)
-    _fused.channel_min(np.ascontiguousarray(pmin).reshape(-1), m.reshape(-1))
-    return _erode(m, k).reshape(-1)  # erosion commutes with the channel minimum
-
-
 def _grid_transmission(fmin: np.ndarray, atm: np.ndarray, kd: int, f: int, gh: int, gw: int, omega: float) -> np.ndarray:
     """``1 - omega * dark(I / A)`` on the coarse (gh, gw) grid from the min-pooled fine
     grid ``fmin`` (uint8, (ghd, gwd, 3)): the per-channel erosion over ``kd`` fine cells,
@@ -332,77 +308,93 @@ def _grid_estimate(frame: np.ndarray, p: dict, *, stretch: bool, want_white: boo
     return _estimate_grids(frame, p, _estimate_limits(frame, p, stretch=stretch), want_white=want_white)
 
 
-def _estimate_limits(frame: np.ndarray, p: dict, *, stretch: bool) -> dict[str, Any]:
+def _estimate_limits(frame: np.ndarray, p: dict, *, stretch: bool, blocks: dict | None = None,
+                     extremes: tuple | None = None) -> dict[str, Any]:
     """The first half of :func:`_grid_estimate`: the block statistics of the frame on the
     dark-channel grid and the stretch limits (``low``, ``high``, 0..1, and as the affine
     ``gain``, ``offset`` on 0..255) when ``stretch``; ``pmin`` is P's block minima once
-    ``pmin_of_p``, else the frame's."""
-    h, w = frame.shape[:2]
-    s, gh, gw, s_d, ghd, gwd, kd, f = _grids(h, w, p)
-    bmin = np.empty(ghd * gwd * 3, np.uint8)
-    bmax = np.empty(ghd * gwd * 3, np.uint8)
-    bsum = np.empty(ghd * gwd * 3, np.float32)
-    lim: dict[str, Any] = {"gain": np.ones(3), "offset": np.zeros(3), "bsum": bsum, "pmin": bmin, "pmin_of_p": True}
+    ``pmin_of_p``, else the frame's. ``blocks`` (:func:`_frame_blocks`) and ``extremes``
+    (:func:`_frame_limits`): the frame's, when known already."""
     if stretch and p["clip_percent"] > 0.0:
         lo, hi = _histogram_limits(frame, p["clip_percent"])
-        pst = _stretch_u8(frame, lo, hi, _buffer("rgb_a", frame.shape, np.uint8))
-        _fused.block_stats(pst.reshape(-1), h, w, s_d, ghd, gwd, bmin, bmax, bsum)
-    else:
-        _fused.block_stats(frame.reshape(-1), h, w, s_d, ghd, gwd, bmin, bmax, bsum)
-        if stretch:
-            lo8, hi8 = np.empty(3, np.uint8), np.empty(3, np.uint8)
-            _fused.interleaved_extremes(bmin, bmax, lo8, hi8)
-            lo, hi = lo8 / 255.0, hi8 / 255.0
-            lim["gain"], lim["offset"] = _stretch_affine(lo, hi)
-            lim["pmin_of_p"] = False  # stretched in the grid half: the values P takes there, exactly
-    if stretch:
+        lim = _frame_blocks(_stretch_u8(frame, lo, hi, _buffer("rgb_a", frame.shape, np.uint8)), p)
         lim["low"], lim["high"] = lo, hi
+        return lim
+    lim = _frame_blocks(frame, p) if blocks is None else blocks
+    if stretch:
+        lim.update(_frame_limits(frame)[0] if extremes is None else _extreme_limits(*extremes))
+        lim["pmin_of_p"] = False  # stretched in the grid half: the values P takes there, exactly
     return lim
+
+
+def _frame_blocks(frame: np.ndarray, p: dict) -> dict[str, Any]:
+    """The statistics of the grid estimate in one read of ``frame``
+    (:func:`~clearwater.ops._fused.block_min_sums`): the per-channel block minima on the
+    dark-channel grid (``pmin``) and the block sums on the white's grid (``wsum``), as
+    the statistics of an unstretched frame (gain 1, offset 0); ``image``, the frame
+    itself, gives A's block means (:func:`~clearwater.ops._fused.top_mean_blocks`): it
+    may be a working buffer (:func:`_buffer`), read by :func:`_estimate_grids` of the
+    same frame only."""
+    h, w = frame.shape[:2]
+    s, s_d, ghd, gwd = (_grids(h, w, p)[i] for i in (0, 3, 4, 5))
+    ghw, gww = _grid_geometry(h, w, s * WHITE_GRID)
+    img = np.ascontiguousarray(frame).reshape(-1)
+    bmin = np.empty(ghd * gwd * 3, np.uint8)
+    wsum = np.empty(ghw * gww * 3, np.float32)
+    _fused.block_min_sums(img, h, w, s_d, gwd, s * WHITE_GRID // s_d, bmin, wsum)
+    return {"gain": np.ones(3), "offset": np.zeros(3), "pmin": bmin, "wsum": wsum, "image": img, "pmin_of_p": True}
+
+
+def _extreme_limits(lo8: np.ndarray, hi8: np.ndarray) -> dict[str, np.ndarray]:
+    """Eq. 6.1's limits from the frame's per-channel extremes (uint8): ``low``, ``high``
+    (0..1) and the stretch as ``gain``, ``offset`` (:func:`_stretch_affine`)."""
+    lo, hi = lo8 / 255.0, hi8 / 255.0
+    gain, offset = _stretch_affine(lo, hi)
+    return {"low": lo, "high": hi, "gain": gain, "offset": offset}
+
+
+def _frame_limits(frame: np.ndarray) -> tuple[dict[str, np.ndarray], tuple[np.ndarray, np.ndarray]]:
+    """Eq. 6.1's limits straight from the frame's extremes (one read, no block
+    statistics): ``(limits, (lo8, hi8))``."""
+    lo8, hi8 = np.empty(3, np.uint8), np.empty(3, np.uint8)
+    flat = np.ascontiguousarray(frame).reshape(-1)
+    _fused.channel_extremes(flat, flat, frame.shape[1] * 3, lo8, hi8)
+    return _extreme_limits(lo8, hi8), (lo8, hi8)
 
 
 def _estimate_grids(frame: np.ndarray, p: dict, lim: dict[str, Any], *, want_white: bool) -> dict[str, np.ndarray]:
     """The second half of :func:`_grid_estimate`: A and the white from the block
-    statistics of :func:`_estimate_limits` (the grids only; the frame is not read)."""
+    statistics of :func:`_estimate_limits` (the grids, and the frame's pixels in the few
+    blocks that give A)."""
     h, w = frame.shape[:2]
     s, gh, gw, s_d, ghd, gwd, kd, f = _grids(h, w, p)
-    bsum = lim["bsum"]
     pmin = lim["pmin"].reshape(ghd, gwd, 3)
     if not lim["pmin_of_p"]:
         pmin = _stretch_u8(pmin, lim["low"], lim["high"])
     gain, offset = lim["gain"], lim["offset"]
-    psum = bsum.reshape(ghd, gwd, 3)
-    g32, o32 = gain.astype(np.float32), (offset / 255.0).astype(np.float32)
     stats: dict[str, np.ndarray] = {}
     if "low" in lim:
         stats["low"], stats["high"] = lim["low"], lim["high"]
+    # one per-channel erosion serves A and the white: the grid dark channel is its
+    # channel minimum (erosion commutes with the minimum over the channels)
+    eroded = _erode(np.ascontiguousarray(pmin), kd)
+    dark = np.empty(ghd * gwd, np.uint8)
+    _fused.channel_min(eroded.reshape(-1), dark)
     n = max(1, int(ghd * gwd * float(p["top_fraction"])))
     mean_i = np.empty(3)  # the mean block means over the brightest cells of the grid dark channel
-
-    def light() -> None:
-        _fused.top_mean_blocks(_grid_dark(pmin, kd), bsum, _block_counts(h, w, s_d).reshape(-1), n, mean_i)
-
-    # A and the A-free half of the white's work are independent: with 2 threads, A is
-    # found beside the block means and the erosion (all three small, one-threaded)
-    job = helper_pool(1).submit(_one_thread, light) if want_white and numba.get_num_threads() >= 2 else None
-    if job is None:
-        light()
+    _fused.top_mean_blocks(dark, lim["image"], h, w, s_d, n, mean_i)
+    atm = np.maximum(np.clip(mean_i * gain + offset / 255.0, 0.0, 1.0), MIN_LIGHT)  # P's, 0..1
+    stats["atmospheric"] = atm
     if want_white:
         # the white is one mean over the frame: a grid WHITE_GRID times coarser than the
         # render's serves it (a quarter of the cells for the guided filter)
         sw = s * WHITE_GRID
-        fw = sw // s_d
         gh, gw = _grid_geometry(h, w, sw)
         pmean = np.empty((gh, gw, 3), np.float32)
         gray = np.empty((gh, gw), np.float32)
-        _fused.grid_means(np.ascontiguousarray(_sum_pool(psum, fw, gh, gw)).reshape(-1), _block_counts(h, w, sw).reshape(-1),
-                          g32, o32, pmean.reshape(-1), gray.reshape(-1))
-        eroded = _erode(np.ascontiguousarray(pmin), kd)
-        if job is not None:
-            job.result()
-    atm = np.maximum(np.clip(mean_i * gain + offset / 255.0, 0.0, 1.0), MIN_LIGHT)  # P's, 0..1
-    stats["atmospheric"] = atm
-    if want_white:
-        t = _pooled_transmission(eroded, atm, fw, gh, gw, p["omega"])
+        _fused.grid_means(lim["wsum"], _block_counts(h, w, sw).reshape(-1), gain.astype(np.float32),
+                          (offset / 255.0).astype(np.float32), pmean.reshape(-1), gray.reshape(-1))
+        t = _pooled_transmission(eroded, atm, sw // s_d, gh, gw, p["omega"])
         a, b = _grid_guided_coefficients(gray, t, max(1, round(p["radius"] / sw)), p["eps"])
         j = np.empty((gh * gw, 3), np.float32)
         means = np.empty(3)
@@ -674,12 +666,20 @@ def _process(frame: np.ndarray, **p: Any) -> np.ndarray:
     """
     if not _fuses(frame, p):
         return _render(frame, _estimate(frame, **p), **p)
-    lim = _estimate_limits(frame, p, stretch=True)
-    # Eq. 6.1's limits are the frame's own extremes: no value of this frame clips
-    call, nbands, first = _fused_first_pass(frame, lim, p, nbands=PROCESS_BANDS, within=p["clip_percent"] == 0.0)
+    within = p["clip_percent"] == 0.0  # Eq. 6.1's limits are the frame's own extremes: no value of this frame clips
     if numba.get_num_threads() < 2:
+        lim = _estimate_limits(frame, p, stretch=True)
+        call, nbands, first = _fused_first_pass(frame, lim, p, nbands=PROCESS_BANDS, within=within)
         call(0, nbands)
         return _finish(frame, first, _estimate_grids(frame, p, lim, want_white=True), p)
+    if within:
+        # the frame's extremes (0.25 ms) are all the first pass needs: meanwhile the
+        # helper takes the block statistics (0.7 ms), then the rest of the estimate
+        blocks = helper_pool(1).submit(_one_thread, _frame_blocks, frame, p)
+        first_lim, extremes = _frame_limits(frame)
+    else:
+        first_lim = _estimate_limits(frame, p, stretch=True)
+    call, nbands, first = _fused_first_pass(frame, first_lim, p, nbands=PROCESS_BANDS, within=within)
     bands = itertools.count()  # next() is atomic under the GIL: each band goes to one thread
 
     def work_bands() -> None:
@@ -687,12 +687,13 @@ def _process(frame: np.ndarray, **p: Any) -> np.ndarray:
             call(b, b + 1)
 
     def grids_then_bands() -> tuple[dict, np.ndarray]:
+        lim = _estimate_limits(frame, p, stretch=True, blocks=blocks.result(), extremes=extremes) if within else first_lim
         stats = _estimate_grids(frame, p, lim, want_white=True)
         m = _adaptation(stats, p)
         work_bands()
         return stats, m
 
-    job = helper_pool(1).submit(_one_thread, grids_then_bands)
+    job = helper_pool(1).submit(_one_thread, grids_then_bands)  # (after ``blocks``: the helper is one thread)
     _one_thread(work_bands)
     stats, m = job.result()
     return _finish(frame, first, stats, p, m)

@@ -27,7 +27,8 @@ import numpy as np  # noqa: E402
 
 __all__ = [
     "histogram3",
-    "block_stats",
+    "channel_extremes",
+    "block_min_sums",
     "sharpen_and_pool",
     "stretch_sharpen_pool",
     "affine_u8",
@@ -159,6 +160,16 @@ def _pool_columns(acc, w, s, out, kind, t1, t2):  # pragma: no cover - compiled
             flip ^= 1
             width //= 2
         _halve(src, out, nf, kind)
+    elif s == 3:  # (the 4K dark grid) unrolled, unsigned indices: vectorised
+        u1, u2, u3, u4, u5, u6, u7, u8, u9 = (np.uint64(1), np.uint64(2), np.uint64(3), np.uint64(4), np.uint64(5),
+                                              np.uint64(6), np.uint64(7), np.uint64(8), np.uint64(9))
+        for j in range(nf):
+            uj = np.uint64(j)
+            q = uj * u9
+            o = uj * u3
+            out[o] = _combine(kind, acc[q], _combine(kind, acc[q + u3], acc[q + u6]))
+            out[o + u1] = _combine(kind, acc[q + u1], _combine(kind, acc[q + u4], acc[q + u7]))
+            out[o + u2] = _combine(kind, acc[q + u2], _combine(kind, acc[q + u5], acc[q + u8]))
     else:
         for gj in range(nf):
             x0 = gj * s
@@ -179,37 +190,10 @@ def _pool_columns(acc, w, s, out, kind, t1, t2):  # pragma: no cover - compiled
 
 
 @nb.njit(**_JIT_FAST)
-def _stats_2x2(r0, r1, two_rows, w, bmin_row, bmax_row, bsum_row):  # pragma: no cover - compiled
-    """:func:`block_stats` for 2 x 2 blocks from the block row's two interleaved rows
-    (``two_rows`` False: ``r1`` is ``r0``, a last block row of one row)."""
-    u1, u2, u3, u4, u5, u6 = np.uint64(1), np.uint64(2), np.uint64(3), np.uint64(4), np.uint64(5), np.uint64(6)
-    keep = np.float32(1.0) if two_rows else np.float32(0.0)
-    nf = w // 2
-    for j in range(nf):
-        uj = np.uint64(j)
-        q = uj * u6
-        o = uj * u3
-        for c in (np.uint64(0), u1, u2):
-            a = r0[q + c]
-            b = r0[q + u3 + c]
-            d = r1[q + c]
-            e = r1[q + u3 + c]
-            bmin_row[o + c] = min(min(a, b), min(d, e))
-            bmax_row[o + c] = max(max(a, b), max(d, e))
-            bsum_row[o + c] = np.float32(a) + np.float32(b) + keep * (np.float32(d) + np.float32(e))
-    if nf * 2 < w:  # a last block of one column
-        x = 3 * (w - 1)
-        for c in range(3):
-            bmin_row[3 * nf + c] = min(r0[x + c], r1[x + c])
-            bmax_row[3 * nf + c] = max(r0[x + c], r1[x + c])
-            bsum_row[3 * nf + c] = np.float32(r0[x + c]) + keep * np.float32(r1[x + c])
-
-
-@nb.njit(**_JIT_FAST)
 def _stats_3x3(r0, r1, r2, k1, k2, w, bmin_row, bmax_row, bsum_row):  # pragma: no cover - compiled
-    """:func:`block_stats` for 3 x 3 blocks from the block row's three interleaved rows;
-    a last block row of fewer rows repeats ``r0`` with weight ``k1`` / ``k2`` 0 in the
-    sums (the minimum and maximum are unchanged by a repeated row): the three rows
+    """The per-channel minimum, maximum and sum of each 3 x 3 block from the block row's
+    three interleaved rows (for :func:`_pool_3x3`); a last block row of fewer rows
+    repeats ``r0`` with weight ``k1`` / ``k2`` 0 in the sums (the minimum and maximum are unchanged by a repeated row): the three rows
     combined element by element (contiguous, vectorised; integer sums), then each
     block's three columns. 4K, one thread: 16.2 ms by the per-column accumulators, 6.0
     (the 2 px grid's 2x2 path: 3.2)."""
@@ -224,89 +208,56 @@ def _stats_3x3(r0, r1, r2, k1, k2, w, bmin_row, bmax_row, bsum_row):  # pragma: 
         tmin[i] = min(a, min(b, d))
         tmax[i] = max(a, max(b, d))
         tsum[i] = np.uint16(a) + m1 * np.uint16(b) + m2 * np.uint16(d)
-    nf = w // 3
-    u1, u2, u3, u4, u5, u6, u7, u8, u9 = (np.uint64(1), np.uint64(2), np.uint64(3), np.uint64(4), np.uint64(5),
-                                          np.uint64(6), np.uint64(7), np.uint64(8), np.uint64(9))
-    for j in range(nf):
-        uj = np.uint64(j)
-        q = uj * u9
-        o = uj * u3
-        bmin_row[o] = min(tmin[q], min(tmin[q + u3], tmin[q + u6]))
-        bmin_row[o + u1] = min(tmin[q + u1], min(tmin[q + u4], tmin[q + u7]))
-        bmin_row[o + u2] = min(tmin[q + u2], min(tmin[q + u5], tmin[q + u8]))
-        bmax_row[o] = max(tmax[q], max(tmax[q + u3], tmax[q + u6]))
-        bmax_row[o + u1] = max(tmax[q + u1], max(tmax[q + u4], tmax[q + u7]))
-        bmax_row[o + u2] = max(tmax[q + u2], max(tmax[q + u5], tmax[q + u8]))
-        bsum_row[o] = np.float32(tsum[q] + tsum[q + u3] + tsum[q + u6])
-        bsum_row[o + u1] = np.float32(tsum[q + u1] + tsum[q + u4] + tsum[q + u7])
-        bsum_row[o + u2] = np.float32(tsum[q + u2] + tsum[q + u5] + tsum[q + u8])
-    if nf * 3 < w:  # a last block of one or two columns
-        for c in range(3):
-            lo = np.uint8(255)
-            hi = np.uint8(0)
-            acc = np.float32(0.0)
-            for x in range(nf * 3, w):
-                i = 3 * x + c
-                lo = min(lo, tmin[i])
-                hi = max(hi, tmax[i])
-                acc += np.float32(tsum[i])
-            bmin_row[3 * nf + c] = lo
-            bmax_row[3 * nf + c] = hi
-            bsum_row[3 * nf + c] = acc
+    _pool_columns(tmin, w, 3, bmin_row, 0, tmin, tmin)  # (the scratch rows are not used for 3 columns)
+    _pool_columns(tmax, w, 3, bmax_row, 1, tmax, tmax)
+    sums = np.empty(bsum_row.shape[0], np.uint16)
+    _pool_columns(tsum, w, 3, sums, 2, tsum, tsum)
+    for q in range(sums.shape[0]):
+        bsum_row[q] = np.float32(sums[q])
 
 
 @nb.njit(parallel=True, **_JIT_FAST)
-def block_stats(img, h, w, s, gh, gw, bmin, bmax, bsum):  # pragma: no cover - compiled
-    """Per block and channel of an interleaved RGB uint8 frame: the minimum and maximum
-    (``bmin``, ``bmax``: uint8, gh*gw*3) and the sum (``bsum``: float32, gh*gw*3, exact
-    for ``s <= 16``), in one read of the frame: per-column accumulators over the block's
-    rows (integer: they vectorise; float32 sums took twice as long), then
-    :func:`_pool_columns` over each block's columns. The statistics of the grid estimate."""
+def block_min_sums(img, h, w, s, gwd, f, bmin, wsum):  # pragma: no cover - compiled
+    """Of an interleaved RGB uint8 frame, per channel: the minimum of each ``s x s`` block
+    (``bmin``, uint8, ghd*gwd*3) and the sum of each ``(s f) x (s f)`` block (``wsum``,
+    float32, exact: integer accumulators; gh2*gw2*3), the far blocks clipped, in one read
+    of the frame: per-column accumulators over the rows (contiguous: they vectorise), then
+    :func:`_pool_columns` over each block's columns. The statistics of the grid estimate:
+    the dark channel's minima and the white's block sums. (It took the minimum, maximum
+    and sum of every ``s x s`` block before: a frame-sized float32 grid of sums at 1080p,
+    written, then summed again onto the white's grid.)"""
     n3 = w * 3
-    if s == 2:  # the usual dark grid: each block row read once, no accumulators (1080p, 1 thread: 2.5 -> 1.0 ms)
-        for gi in nb.prange(gh):
-            y0 = 2 * gi
-            y1 = min(y0 + 1, h - 1)
-            _stats_2x2(img[y0 * n3 : (y0 + 1) * n3], img[y1 * n3 : (y1 + 1) * n3], y1 > y0, w,
-                       bmin[gi * gw * 3 : (gi + 1) * gw * 3], bmax[gi * gw * 3 : (gi + 1) * gw * 3],
-                       bsum[gi * gw * 3 : (gi + 1) * gw * 3])
-        return
-    if s == 3:  # the 3 px dark grid (4K): the same, three rows per block row
-        for gi in nb.prange(gh):
-            y0 = 3 * gi
-            ya = min(y0 + 1, h - 1)
-            yb = min(y0 + 2, h - 1)
-            k1 = np.float32(1.0) if ya > y0 else np.float32(0.0)
-            k2 = np.float32(1.0) if yb > ya else np.float32(0.0)
-            ra = img[ya * n3 : (ya + 1) * n3] if k1 > 0 else img[y0 * n3 : (y0 + 1) * n3]
-            rb = img[yb * n3 : (yb + 1) * n3] if k2 > 0 else img[y0 * n3 : (y0 + 1) * n3]
-            _stats_3x3(img[y0 * n3 : (y0 + 1) * n3], ra, rb, k1, k2, w, bmin[gi * gw * 3 : (gi + 1) * gw * 3],
-                       bmax[gi * gw * 3 : (gi + 1) * gw * 3], bsum[gi * gw * 3 : (gi + 1) * gw * 3])
-        return
-    for gi in nb.prange(gh):
-        y0 = gi * s
-        y1 = min(y0 + s, h)
-        rmin = np.full(n3, 255, np.uint8)
-        rmax = np.zeros(n3, np.uint8)
-        rsum = np.zeros(n3, np.uint16)
-        for y in range(y0, y1):
-            ri = img[y * n3 : (y + 1) * n3]
-            for i in range(n3):
-                v = ri[i]
-                rmin[i] = min(rmin[i], v)
-                rmax[i] = max(rmax[i], v)
-                rsum[i] += np.uint16(v)
+    ghd = bmin.shape[0] // (gwd * 3)
+    sw = s * f
+    gh2 = -(-h // sw)
+    gw2 = wsum.shape[0] // (gh2 * 3)
+    for ci in nb.prange(gh2):
+        rsum = np.zeros(n3, np.uint16)  # (at most s f rows of 255: exact for s f <= 257; twice the lanes of uint32)
+        rmin = np.empty(n3, np.uint8)
         t8a = np.empty(n3, np.uint8)
         t8b = np.empty(n3, np.uint8)
-        _pool_columns(rmin, w, s, bmin[gi * gw * 3 : (gi + 1) * gw * 3], 0, t8a, t8b)
-        _pool_columns(rmax, w, s, bmax[gi * gw * 3 : (gi + 1) * gw * 3], 1, t8a, t8b)
-        t16a = np.empty(n3, np.uint16)
-        t16b = np.empty(n3, np.uint16)
-        sums = np.empty(gw * 3, np.uint16)
-        _pool_columns(rsum, w, s, sums, 2, t16a, t16b)
-        osum = bsum[gi * gw * 3 : (gi + 1) * gw * 3]
-        for q in range(gw * 3):
-            osum[q] = np.float32(sums[q])
+        for gi in range(ci * f, min(ci * f + f, ghd)):
+            y0 = gi * s
+            r = img[y0 * n3 : (y0 + 1) * n3]
+            for i in range(n3):
+                rmin[i] = r[i]
+                rsum[i] += np.uint16(r[i])
+            for y in range(y0 + 1, min(y0 + s, h)):
+                r = img[y * n3 : (y + 1) * n3]
+                for i in range(n3):
+                    rmin[i] = min(rmin[i], r[i])
+                    rsum[i] += np.uint16(r[i])
+            _pool_columns(rmin, w, s, bmin[gi * gwd * 3 : (gi + 1) * gwd * 3], 0, t8a, t8b)
+        wide = np.empty(n3, np.uint32)  # the column sums need more than 16 bits
+        for i in range(n3):
+            wide[i] = np.uint32(rsum[i])
+        t32a = np.empty(n3, np.uint32)
+        t32b = np.empty(n3, np.uint32)
+        sums = np.empty(gw2 * 3, np.uint32)
+        _pool_columns(wide, w, sw, sums, 2, t32a, t32b)
+        o = wsum[ci * gw2 * 3 : (ci + 1) * gw2 * 3]
+        for q in range(gw2 * 3):
+            o[q] = np.float32(sums[q])
 
 
 @nb.njit(**_JIT_FAST)
@@ -661,101 +612,105 @@ def channel_min(img, out):  # pragma: no cover - compiled
 
 
 @nb.njit(**_JIT_FAST)
-def interleaved_extremes(bmin, bmax, lo, hi):  # pragma: no cover - compiled
-    """Per channel, ``lo`` the minimum of ``bmin`` and ``hi`` the maximum of ``bmax``
-    (interleaved uint8 arrays of 3 channels)."""
-    a0, a1, a2 = np.uint8(255), np.uint8(255), np.uint8(255)
-    b0, b1, b2 = np.uint8(0), np.uint8(0), np.uint8(0)
-    u1, u2, u3 = np.uint64(1), np.uint64(2), np.uint64(3)
-    for j in range(bmin.shape[0] // 3):
-        q = np.uint64(j) * u3
-        a0, a1, a2 = min(a0, bmin[q]), min(a1, bmin[q + u1]), min(a2, bmin[q + u2])
-        b0, b1, b2 = max(b0, bmax[q]), max(b1, bmax[q + u1]), max(b2, bmax[q + u2])
-    lo[0], lo[1], lo[2] = a0, a1, a2
-    hi[0], hi[1], hi[2] = b0, b1, b2
+def channel_extremes(low_of, high_of, n3, lo, hi):  # pragma: no cover - compiled
+    """Per channel ``c``: ``lo[c]`` the minimum of ``low_of[3k + c]``, ``hi[c]`` the maximum
+    of ``high_of[3k + c]`` (interleaved uint8 arrays of 3 channels and the same length, a
+    multiple of the row length ``n3``, itself a multiple of 3). Row by row into per-column
+    extremes (contiguous: they vectorise), then each channel's columns. Of a frame
+    (``low_of`` = ``high_of`` = the frame): 0.25 ms at 1080p, one thread."""
+    rmin = low_of[:n3].copy()
+    rmax = high_of[:n3].copy()
+    for r in range(1, low_of.shape[0] // n3):
+        ra = low_of[r * n3 : (r + 1) * n3]
+        rb = high_of[r * n3 : (r + 1) * n3]
+        for i in range(n3):
+            rmin[i] = min(rmin[i], ra[i])
+            rmax[i] = max(rmax[i], rb[i])
+    for c in range(3):
+        a = np.uint8(255)
+        b = np.uint8(0)
+        for x in range(n3 // 3):
+            a = min(a, rmin[3 * x + c])
+            b = max(b, rmax[3 * x + c])
+        lo[c] = a
+        hi[c] = b
+
+
+#: Cells per chunk of :func:`top_mean_blocks`'s first look at the grid.
+TOP_CHUNK = 64
 
 
 @nb.njit(**_JIT)
-def top_mean_blocks(dark, sums, counts, n, out):  # pragma: no cover - compiled
+def top_mean_blocks(dark, img, h, w, s, n, out):  # pragma: no cover - compiled
     """``out`` (3,) float64: the mean over the ``n`` cells with the largest uint8 ``dark``
-    of the cell means ``sums[3q + c] / counts[q]``; the cells tied at the threshold count
-    with equal weight (the expectation over every choice among them)."""
+    (a grid of ``s x s`` blocks of the interleaved RGB uint8 ``img``, far blocks clipped)
+    of the cell means of ``img`` on the 0..1 scale; the cells tied at the threshold count
+    with equal weight (the expectation over every choice among them).
+
+    Only chunks of :data:`TOP_CHUNK` cells that can hold a chosen cell are read cell by
+    cell: with ``t0`` the ``n``-th largest chunk maximum, at least ``n`` cells reach
+    ``t0``, so the threshold is at least ``t0``, and every cell at or above it lies in a
+    chunk whose maximum reaches ``t0``; the histogram of those chunks is exact from
+    ``t0`` up. The means are summed from ``img`` for the chosen cells only. (1080p: 0.44
+    ms with a histogram of every cell.)"""
+    m = dark.shape[0]
+    nch = -(-m // TOP_CHUNK)
+    cmax = np.empty(nch, np.uint8)
+    for k in range(nch):
+        seg = dark[k * TOP_CHUNK : min(k * TOP_CHUNK + TOP_CHUNK, m)]
+        v = np.uint8(0)
+        for i in range(seg.shape[0]):
+            v = max(v, seg[i])
+        cmax[k] = v
     hist = np.zeros(256, np.int64)
-    for q in range(dark.shape[0]):
-        hist[dark[q]] += 1
+    t0 = 0
+    if nch >= n:
+        for k in range(nch):
+            hist[cmax[k]] += 1
+        count = 0
+        t0 = 255
+        while count + hist[t0] < n:
+            count += hist[t0]
+            t0 -= 1
+        hist[:] = 0
+    for k in range(nch):
+        if cmax[k] >= t0:
+            for q in range(k * TOP_CHUNK, min(k * TOP_CHUNK + TOP_CHUNK, m)):
+                hist[dark[q]] += 1
     above = 0
     thr = 255
     while thr > 0 and above + hist[thr] < n:
         above += hist[thr]
         thr -= 1
+    gw = -(-w // s)
     acc = np.zeros(6)
-    for q in range(dark.shape[0]):
-        d = dark[q]
-        if d >= thr:
-            off = 0 if d > thr else 3
-            inv = 1.0 / counts[q]
-            acc[off] += sums[3 * q] * inv
-            acc[off + 1] += sums[3 * q + 1] * inv
-            acc[off + 2] += sums[3 * q + 2] * inv
+    for k in range(nch):
+        if cmax[k] < thr:
+            continue
+        for q in range(k * TOP_CHUNK, min(k * TOP_CHUNK + TOP_CHUNK, m)):
+            d = dark[q]
+            if d >= thr:
+                off = 0 if d > thr else 3
+                y0 = (q // gw) * s
+                x0 = (q % gw) * s
+                y1 = min(y0 + s, h)
+                x1 = min(x0 + s, w)
+                s0 = 0
+                s1 = 0
+                s2 = 0
+                for y in range(y0, y1):
+                    for x in range(x0, x1):
+                        i = (y * w + x) * 3
+                        s0 += img[i]
+                        s1 += img[i + 1]
+                        s2 += img[i + 2]
+                inv = 1.0 / np.float64(np.float32((y1 - y0) * (x1 - x0) * 255.0))
+                acc[off] += s0 * inv
+                acc[off + 1] += s1 * inv
+                acc[off + 2] += s2 * inv
     take = (n - above) / hist[thr]
     for c in range(3):
         out[c] = (acc[c] + acc[3 + c] * take) / n
-
-
-@nb.njit(**_JIT_FAST)
-def sum_pool(x, gwd, c, f, gh, gw, out):  # pragma: no cover - compiled
-    """Sums over ``f x f`` cells of a fine (ghd, gwd, c) grid ``x`` (flat) onto the coarse
-    (gh, gw, c) grid ``out`` (flat, zeroed here); the far cells clipped. Unsigned index
-    arithmetic, so that the inner loops vectorise."""
-    ghd = x.shape[0] // (gwd * c)
-    if c == 3 and f > 1 and (f & (f - 1)) == 0:
-        # the rows of each coarse row summed first (contiguous, vectorised), then the
-        # columns by halving: one pass over the fine grid, no temporaries of its size
-        n3 = gwd * 3
-        acc = np.empty(n3, np.float32)
-        t1 = np.empty(n3, np.float32)
-        t2 = np.empty(n3, np.float32)
-        for ci in range(gh):
-            r0 = ci * f
-            acc[:] = x[r0 * n3 : (r0 + 1) * n3]
-            for i in range(r0 + 1, min(r0 + f, ghd)):
-                r = x[i * n3 : (i + 1) * n3]
-                for q in range(n3):
-                    acc[q] += r[q]
-            _pool_columns(acc, gwd, f, out[ci * gw * 3 : (ci + 1) * gw * 3], 2, t1, t2)
-        return
-    out[:] = 0
-    uc = np.uint64(c)
-    uf = np.uint64(f)
-    nfull = gwd // f  # coarse cells with all f columns
-    tmp = np.empty(nfull * c, np.float32)
-    u1, u2 = np.uint64(1), np.uint64(2)
-    for i in range(ghd):
-        ci = i // f
-        o = out[ci * gw * c : (ci + 1) * gw * c]
-        r = x[i * gwd * c : (i + 1) * gwd * c]
-        if f == 2 and c == 3:  # the common case, in loops that vectorise
-            _halve(r, tmp, nfull, 2)
-            for q in range(nfull * 3):
-                o[q] += tmp[q]
-            nfull_done = nfull
-        elif f == 2 and c == 1:
-            for j in range(nfull):
-                uj = np.uint64(j)
-                o[uj] += r[uj * u2] + r[uj * u2 + u1]
-            nfull_done = nfull
-        else:
-            nfull_done = 0
-        for j in range(nfull_done, nfull):
-            uj = np.uint64(j)
-            for k in range(f):
-                src = (uj * uf + np.uint64(k)) * uc
-                dst = uj * uc
-                for ch in range(c):
-                    o[dst + np.uint64(ch)] += r[src + np.uint64(ch)]
-        for jj in range(nfull * f, gwd):
-            for ch in range(c):
-                o[nfull * c + ch] += r[jj * c + ch]
 
 
 @nb.njit(**_JIT_FAST)
