@@ -53,7 +53,7 @@ def main() -> None:
     bmin = np.empty(ghd * gwd * 3, np.uint8)
     ghw, gww = R._grid_geometry(h, w, s * R.WHITE_GRID)
     wsum = np.empty(ghw * gww * 3, np.float32)
-    graysum = np.empty(ghd * gwd, np.float32)
+    graysum = np.empty(gh * gw, np.float32)
     gray = np.full((gh, gw), 0.5, np.float32)
     ry0, ry1, rwy = _fused.grid_axis(h, s, gh)
     cx0, cx1, cwx = _fused.grid_axis(w, s, gw)
@@ -75,15 +75,15 @@ def main() -> None:
         "  estimate's grid work": lambda: R._estimate_grids(img, p, lim, want_white=True),
         "  histogram3 (clip_percent>0)": lambda: R._histogram_limits(img, 0.5),
         "  stretch+blur+sharpen+pool (fused)": lambda: _fused.stretch_sharpen_pool(
-            img.reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd, grow, orow, taps, np.float32(0.8), np.float32(5.0), graysum, bmin,
-            graysum.copy(), min(ghd, 4 * a.threads), 0, min(ghd, 4 * a.threads), False),
+            img.reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd, f, grow, orow, taps, np.float32(0.8), np.float32(5.0), graysum, bmin,
+            graysum.copy(), min(gh, 4 * a.threads), 0, min(gh, 4 * a.threads), False),
         "  the same, the fast form (within)": lambda: _fused.stretch_sharpen_pool(
-            img.reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd, grow, orow, taps, np.float32(0.8), np.float32(5.0), graysum, bmin,
-            graysum.copy(), min(ghd, 4 * a.threads), 0, min(ghd, 4 * a.threads), True),
+            img.reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd, f, grow, orow, taps, np.float32(0.8), np.float32(5.0), graysum, bmin,
+            graysum.copy(), min(gh, 4 * a.threads), 0, min(gh, 4 * a.threads), True),
         "  (chain) stretch (affine_u8)": lambda: R._stretch_u8(img, st["low"], st["high"]),
         "  (chain) blur (sepFilter2D)": lambda: cv2.sepFilter2D(src, -1, R._gaussian_taps(p["sigma"]), R._gaussian_taps(p["sigma"]), borderType=cv2.BORDER_REFLECT_101),
         "  (chain) sharpen_and_pool": lambda: _fused.sharpen_and_pool(src.reshape(-1), blur.reshape(-1), dst.reshape(-1), h, w, s_d,
-                                                              ghd, gwd, np.float32(0.8), np.float32(5.0), True, graysum, bmin, graysum.copy()),
+                                                              ghd, gwd, f, np.float32(0.8), np.float32(5.0), True, graysum, bmin, graysum.copy()),
         "  grid transmission": lambda: R._grid_transmission(fmin, atm, kd, f, gh, gw, 0.95),
         "  grid guided filter": lambda: R._grid_guided_coefficients(gray, gray, 15, 1e-4),
         "  recover_and_colour": lambda: _fused.recover_and_colour(dst.reshape(-1), out.reshape(-1), h, w, gw, ga, gb, ry0, ry1, rwy,

@@ -17,6 +17,8 @@ from clearwater.ops.unsharp_mask import gaussian_ksize
 RNG = np.random.default_rng(21)
 H, W, S = 37, 53, 4  # sides that do not divide by the grid factor
 GH, GW = -(-H // S), -(-W // S)
+F = 3  # the guide's grid: F times coarser (the last coarse cells hold fewer fine ones)
+GHC, GWC = -(-GH // F), -(-GW // F)
 
 
 def _frame(h=H, w=W):
@@ -42,10 +44,10 @@ def test_sharpen_and_pool_matches_unsharp_formula():
     k = gaussian_ksize(1.0)
     blur = cv2.GaussianBlur(src, (k, k), 1.0)
     dst = np.empty_like(src)
-    graysum = np.empty(GH * GW, np.float32)
-    gray2sum = np.empty(GH * GW, np.float32)
+    graysum = np.empty(GHC * GWC, np.float32)
+    gray2sum = np.empty(GHC * GWC, np.float32)
     bmin = np.empty(GH * GW * 3, np.uint8)
-    _fused.sharpen_and_pool(src.reshape(-1), blur.reshape(-1), dst.reshape(-1), H, W, S, GH, GW, np.float32(0.8),
+    _fused.sharpen_and_pool(src.reshape(-1), blur.reshape(-1), dst.reshape(-1), H, W, S, GH, GW, F, np.float32(0.8),
                             np.float32(5.0), True, graysum, bmin, gray2sum)
     d = src.astype(np.float64) - blur
     sharp = np.clip(np.rint(src + np.where(np.abs(d) >= 5, 0.8 * d, 0.0)), 0, 255)
@@ -54,18 +56,20 @@ def test_sharpen_and_pool_matches_unsharp_formula():
     _assert_block_statistics(dst, graysum, gray2sum, bmin)
 
 
-def _assert_block_statistics(img, graysum, gray2sum, bmin, s=S):
-    """The grid statistics of the render's first pass, against block reductions of its output."""
+def _assert_block_statistics(img, graysum, gray2sum, bmin, s=S, f=F):
+    """The grid statistics of the render's first pass, against block reductions of its
+    output: the minima on the ``s`` grid, the guide's sums on the ``s f`` one."""
     gh, gw = -(-img.shape[0] // s), -(-img.shape[1] // s)
+    ghc, gwc = -(-gh // f), -(-gw // f)
     luma = (img.astype(np.float64) @ [0.299, 0.587, 0.114])[..., None]
-    np.testing.assert_allclose(graysum.reshape(gh, gw), _block_reduce(luma, np.sum, s)[..., 0], rtol=1e-5)
-    np.testing.assert_allclose(gray2sum.reshape(gh, gw), _block_reduce(luma**2, np.sum, s)[..., 0], rtol=1e-5)
+    np.testing.assert_allclose(graysum.reshape(ghc, gwc), _block_reduce(luma, np.sum, s * f)[..., 0], rtol=1e-5)
+    np.testing.assert_allclose(gray2sum.reshape(ghc, gwc), _block_reduce(luma**2, np.sum, s * f)[..., 0], rtol=1e-5)
     np.testing.assert_array_equal(bmin.reshape(gh, gw, 3), _block_reduce(img, np.min, s))
 
 
 @pytest.mark.parametrize("within", [False, True])
-@pytest.mark.parametrize("s", [1, 2, 3, 4])
-def test_stretch_sharpen_pool_is_the_unsharp_mask_of_the_float_stretch(s, within):
+@pytest.mark.parametrize("s, f", [(1, 3), (2, 4), (3, 4), (4, 1), (4, 3)])
+def test_stretch_sharpen_pool_is_the_unsharp_mask_of_the_float_stretch(s, f, within):
     img = _frame()
     if within:  # Eq. 6.1 from the frame's own extremes: nothing clips, the kernel's fast form
         # spans of prime length: no P falls on a half level (float32 and float64 would
@@ -85,21 +89,23 @@ def test_stretch_sharpen_pool_is_the_unsharp_mask_of_the_float_stretch(s, within
     d = p - blur
     sharp = np.clip(np.floor(p + np.where(np.abs(d) >= 5, 0.8 * d, 0.0) + 0.5), 0, 255)  # the kernels round half up
     gh, gw = -(-H // s), -(-W // s)
+    ghc, gwc = -(-gh // f), -(-gw // f)
     outs = []
-    # bands recompute their border rows: any split, the same output; and the bands may be
-    # worked in separate calls, in any order (as two threads share them in `process`)
-    for nbands, calls in ((1, [(0, 1)]), (3, [(0, 3)]), (gh, [(0, gh)]), (5, [(4, 5), (1, 4), (0, 1)])):
+    # bands (of coarse rows) recompute their border rows: any split, the same output; and
+    # the bands may be worked in separate calls, in any order (as two threads share them
+    # in `process`)
+    for nbands, calls in ((1, [(0, 1)]), (3, [(0, 3)]), (ghc, [(0, ghc)]), (5, [(4, 5), (1, 4), (0, 1)])):
         dst = np.empty_like(img)
-        graysum = np.empty(gh * gw, np.float32)
-        gray2sum = np.empty(gh * gw, np.float32)
+        graysum = np.full(ghc * gwc, np.nan, np.float32)  # (every cell must be written)
+        gray2sum = np.full(ghc * gwc, np.nan, np.float32)
         bmin = np.empty(gh * gw * 3, np.uint8)
         for b0, b1 in calls:
-            _fused.stretch_sharpen_pool(img.reshape(-1), dst.reshape(-1), H, W, s, gh, gw, np.tile(gain.astype(np.float32), W),
+            _fused.stretch_sharpen_pool(img.reshape(-1), dst.reshape(-1), H, W, s, gh, gw, f, np.tile(gain.astype(np.float32), W),
                                         np.tile(offset.astype(np.float32), W), taps, np.float32(0.8), np.float32(5.0),
                                         graysum, bmin, gray2sum, nbands, b0, b1, within)
         assert np.abs(dst.astype(int) - sharp).max() <= 1  # float32 against float64 at the rounding and the gate
         assert (dst != sharp).mean() < 0.01
-        _assert_block_statistics(dst, graysum, gray2sum, bmin, s)
+        _assert_block_statistics(dst, graysum, gray2sum, bmin, s, f)
         outs.append(dst)
     for other in outs[1:]:
         np.testing.assert_array_equal(outs[0], other)
@@ -107,10 +113,10 @@ def test_stretch_sharpen_pool_is_the_unsharp_mask_of_the_float_stretch(s, within
 
 def test_sharpen_and_pool_without_sharpening_pools_the_input():
     src = _frame()
-    graysum = np.empty(GH * GW, np.float32)
-    gray2sum = np.empty(GH * GW, np.float32)
+    graysum = np.empty(GHC * GWC, np.float32)
+    gray2sum = np.empty(GHC * GWC, np.float32)
     bmin = np.empty(GH * GW * 3, np.uint8)
-    _fused.sharpen_and_pool(src.reshape(-1), src.reshape(-1), src.reshape(-1), H, W, S, GH, GW, np.float32(0.8),
+    _fused.sharpen_and_pool(src.reshape(-1), src.reshape(-1), src.reshape(-1), H, W, S, GH, GW, F, np.float32(0.8),
                             np.float32(5.0), False, graysum, bmin, gray2sum)
     _assert_block_statistics(src, graysum, gray2sum, bmin)
 
@@ -240,19 +246,13 @@ def test_grid_recover_equals_numpy_and_means():
     np.testing.assert_allclose(means, ref.mean(0), atol=1e-5)
 
 
-def test_guide_means_are_block_sums_over_counts():
-    ghd, gwd, f = 23, 37, 4  # sides that do not divide by f
-    gh, gw = -(-ghd // f), -(-gwd // f)
-    graysum = RNG.uniform(0, 4 * 255, ghd * gwd).astype(np.float32)
-    gray2sum = RNG.uniform(0, 4 * 255**2, ghd * gwd).astype(np.float32)
-    counts = RNG.uniform(1, 64, gh * gw).astype(np.float32) * 255
-    gray = np.empty(gh * gw, np.float32)
-    gray2 = np.empty(gh * gw, np.float32)
-    _fused.guide_means(graysum, gray2sum, gwd, f, gh, gw, counts, gray, gray2)
-    def block_sums(x):
-        return np.array([[x[i * f : (i + 1) * f, j * f : (j + 1) * f].sum() for j in range(gw)] for i in range(gh)])
-
-    sums = block_sums(graysum.reshape(ghd, gwd).astype(np.float64))
-    sums2 = block_sums(gray2sum.reshape(ghd, gwd).astype(np.float64))
-    np.testing.assert_allclose(gray.reshape(gh, gw), sums / counts.reshape(gh, gw), rtol=1e-5)
-    np.testing.assert_allclose(gray2.reshape(gh, gw), sums2 / counts.reshape(gh, gw) / 255, rtol=1e-5)
+def test_guide_means_are_sums_over_counts():
+    n = 37
+    graysum = RNG.uniform(0, 16 * 255, n).astype(np.float32)
+    gray2sum = RNG.uniform(0, 16 * 255**2, n).astype(np.float32)
+    counts = RNG.uniform(1, 64, n).astype(np.float32) * 255
+    gray = np.empty(n, np.float32)
+    gray2 = np.empty(n, np.float32)
+    _fused.guide_means(graysum, gray2sum, counts, gray, gray2)
+    np.testing.assert_allclose(gray, graysum / counts.astype(np.float64), rtol=1e-6)
+    np.testing.assert_allclose(gray2, gray2sum / counts.astype(np.float64) / 255, rtol=1e-6)

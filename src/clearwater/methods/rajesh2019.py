@@ -264,8 +264,17 @@ def _grid_transmission(fmin: np.ndarray, atm: np.ndarray, kd: int, f: int, gh: i
     """``1 - omega * dark(I / A)`` on the coarse (gh, gw) grid from the min-pooled fine
     grid ``fmin`` (uint8, (ghd, gwd, 3)): the per-channel erosion over ``kd`` fine cells,
     ``min_c E_c / A_c``, area-pooled over ``f x f`` fine cells (erosion commutes with
-    positive scaling and the channel minimum)."""
-    return _pooled_transmission(_erode(np.ascontiguousarray(fmin), kd), atm, f, gh, gw, omega)
+    positive scaling and the channel minimum). With 2 threads, in two halves of coarse
+    rows side by side, each eroded with the ``kd // 2`` fine rows beyond it that its
+    erosion reads (the same values; 1080p: 0.8-0.9 ms whole, on the render's critical
+    path)."""
+    m, r = gh // 2, kd // 2
+    if numba.get_num_threads() < 2 or m == 0 or m * f + r > fmin.shape[0]:
+        return _pooled_transmission(_erode(np.ascontiguousarray(fmin), kd), atm, f, gh, gw, omega)
+    cut = m * f
+    top = helper_pool(1).submit(_one_thread, lambda: _pooled_transmission(_erode(fmin[: cut + r], kd)[:cut], atm, f, m, gw, omega))
+    bottom = _one_thread(lambda: _pooled_transmission(_erode(fmin[cut - r :], kd)[r:], atm, f, gh - m, gw, omega))
+    return np.concatenate([top.result(), bottom])
 
 
 def _pooled_transmission(eroded: np.ndarray, atm: np.ndarray, f: int, gh: int, gw: int, omega: float) -> np.ndarray:
@@ -518,25 +527,28 @@ def _fuses(frame: np.ndarray, p: dict) -> bool:
 
 
 def _first_pass_buffers(frame: np.ndarray, p: dict) -> tuple[np.ndarray, ...]:
+    """``(graysum, gray2sum, smin)``: the guide's sums on the guided-filter grid, the
+    minima on the dark grid."""
     h, w = frame.shape[:2]
-    ghd, gwd = _grids(h, w, p)[4:6]
-    return np.empty(ghd * gwd, np.float32), np.empty(ghd * gwd, np.float32), np.empty(ghd * gwd * 3, np.uint8)
+    s, gh, gw, s_d, ghd, gwd = _grids(h, w, p)[:6]
+    return np.empty(gh * gw, np.float32), np.empty(gh * gw, np.float32), np.empty(ghd * gwd * 3, np.uint8)
 
 
 def _fused_first_pass(frame: np.ndarray, stats: dict, p: dict, nbands: int = 0, within: bool = False):
     """Stretch, blur and combine in one pass over the frame (P of Eq. 6.1 unrounded, as
-    the reference blurs it), pooled onto the dark grid: ``(call, nbands, outputs)``,
-    where ``call(lo, hi)`` works bands ``lo .. hi - 1`` (``nbands`` default: 4 per numba
-    thread) and ``outputs`` = ``(S, graysum, gray2sum, smin)`` once every band is done.
+    the reference blurs it), pooled onto the grids: ``(call, nbands, outputs)``, where
+    ``call(lo, hi)`` works bands ``lo .. hi - 1`` (``nbands`` default: 4 per numba
+    thread) and ``outputs`` = ``(S, graysum, gray2sum, smin)`` once every band is done
+    (:func:`_first_pass_buffers`).
     ``within``: the limits are the frame's own extremes, so the stretch does not clip
     (the faster form of :func:`~clearwater.ops._fused.stretch_sharpen_pool`)."""
     h, w = frame.shape[:2]
-    s_d, ghd, gwd = _grids(h, w, p)[3:6]
+    s, gh, gw, s_d, ghd, gwd, kd, f = _grids(h, w, p)
     graysum, gray2sum, smin = _first_pass_buffers(frame, p)
     gain, offset = _stretch_affine(stats["low"], stats["high"])
     dst = _buffer("rgb_c", frame.shape, np.uint8)
-    nbands = min(ghd, nbands or 4 * numba.get_num_threads())
-    args = (np.ascontiguousarray(frame).reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd,
+    nbands = min(gh, nbands or 4 * numba.get_num_threads())  # (bands of the coarse grid's rows)
+    args = (np.ascontiguousarray(frame).reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd, f,
             np.tile(gain.astype(np.float32), w), np.tile(offset.astype(np.float32), w), _gaussian_taps(float(p["sigma"])).reshape(-1),
             np.float32(p["amount"]), np.float32(p["threshold"]), graysum, smin, gray2sum, nbands)
 
@@ -562,7 +574,7 @@ def _chain_first_pass(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool,
     else:
         blur = dst = src
     _fused.sharpen_and_pool(
-        src.reshape(-1), blur.reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd, amount, threshold, sharpen, graysum, smin,
+        src.reshape(-1), blur.reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd, f, amount, threshold, sharpen, graysum, smin,
         gray2sum,
     )
     return dst, graysum, gray2sum, smin
@@ -581,17 +593,8 @@ def _dehaze_rest(frame: np.ndarray, first: tuple[np.ndarray, ...], stats: dict, 
     # the reference (an above-water colour chart: 39.7 dB; with it 54.3)
     gray = np.empty(gh * gw, np.float32)
     gray2 = np.empty(gh * gw, np.float32)
-    guide = (_fused.guide_means, graysum, gray2sum, gwd, f, gh, gw, _block_counts(h, w, s).reshape(-1), gray, gray2)
-    # the guide and the transmission are independent one-threaded grid work: with 2
-    # threads, side by side
-    transmission = (_grid_transmission, smin.reshape(ghd, gwd, 3), atm, kd, f, gh, gw, p["omega"])
-    if numba.get_num_threads() >= 2:
-        job = helper_pool(1).submit(*guide)
-        t = _one_thread(*transmission)  # (a kernel split over 2 threads would wait for the helper's core)
-        job.result()
-    else:
-        guide[0](*guide[1:])
-        t = transmission[0](*transmission[1:])
+    _fused.guide_means(graysum, gray2sum, _block_counts(h, w, s).reshape(-1), gray, gray2)
+    t = _grid_transmission(smin.reshape(ghd, gwd, 3), atm, kd, f, gh, gw, p["omega"])
     a, b = _grid_guided_coefficients(gray.reshape(gh, gw), t, max(1, round(p["radius"] / s)), p["eps"], gray2.reshape(gh, gw))
     ry0, ry1, rwy, cx0, cx1, cwx = _grid_taps(h, w, s)
     out = np.empty_like(frame)

@@ -306,53 +306,79 @@ def _add_luma_squares(row, w, rowsq):  # pragma: no cover - compiled
 
 
 @nb.njit(parallel=True, **_JIT_FAST)
-def sharpen_and_pool(src, blur, dst, h, w, s, gh, gw, amount, threshold, sharpen, graysum, bmin, gray2sum):  # pragma: no cover
-    """Unsharp combine and pooling onto the grid in one pass.
+def sharpen_and_pool(src, blur, dst, h, w, s, gh, gw, f, amount, threshold, sharpen, graysum, bmin, gray2sum):  # pragma: no cover
+    """Unsharp combine and pooling onto the grids in one pass.
 
     ``S = clip(rint(P + amount (P - B)))`` where ``|P - B| >= threshold`` else ``P``
     (written to ``dst``); when ``sharpen`` is False, ``S = P`` and nothing is written.
-    Per block, ``graysum`` gets the sum of the luma of ``S`` (0..255 scale: pooled, it
-    gives the subsampled guide of the fast guided filter), ``gray2sum`` the sum of its
-    square (the guide's variance inside a block, which block means lose: with it the
-    grid guided filter's ``var(I)`` is the full-resolution one) and ``bmin`` (uint8,
-    gh*gw*3) the minimum of each channel of ``S`` (the min-pooled input of the grid dark
-    channel).
+    ``bmin`` (uint8, gh*gw*3) gets the minimum of each channel of ``S`` over each block of
+    the ``s`` grid (the min-pooled input of the grid dark channel). Per block of the
+    ``f`` times coarser grid (the guided filter's, ceil(gh/f) x ceil(gw/f)), ``graysum``
+    gets the sum of the luma of ``S`` (0..255 scale: the subsampled guide of the fast
+    guided filter) and ``gray2sum`` the sum of its square (the guide's variance inside a
+    block, which block means lose: with it the grid guided filter's ``var(I)`` is the
+    full-resolution one).
     """
     half = np.float32(0.5)
     lo = np.float32(0.0)
     hi = np.float32(255.0)
     n3 = w * 3
-    for gi in nb.prange(gh):
-        y0 = gi * s
-        y1 = min(y0 + s, h)
-        # flat loops over the interleaved row (per-column accumulators), then the
-        # per-block reductions: they vectorise; a per-pixel loop did not
-        rowsum = np.zeros(n3, np.uint16)  # integer sums of uint8: they vectorise twice as wide
-        rowmin = np.full(n3, 255, np.uint8)
-        rowsq = np.zeros(w, np.float32)
-        for y in range(y0, y1):
-            rs = src[y * n3 : (y + 1) * n3]
-            rbl = blur[y * n3 : (y + 1) * n3]
-            rd = dst[y * n3 : (y + 1) * n3]
-            if sharpen:
-                for i in range(n3):
-                    v = np.float32(rs[i])
-                    # branchless: the gate is 0 or 1 (data-dependent branches mispredict)
-                    d = v - np.float32(rbl[i])
-                    v = np.float32(np.int32(min(max(v + np.float32(abs(d) >= threshold) * amount * d, lo), hi) + half))
-                    u = np.uint8(v)
-                    rd[i] = u
-                    rowsum[i] += np.uint16(u)
-                    rowmin[i] = min(rowmin[i], u)
-                _add_luma_squares(rd, w, rowsq)
-            else:
-                for i in range(n3):
-                    u = rs[i]
-                    rowsum[i] += np.uint16(u)
-                    rowmin[i] = min(rowmin[i], u)
-                _add_luma_squares(rs, w, rowsq)
-        _pool_block_row(rowmin, rowsum, rowsq, w, s, gw, bmin[gi * gw * 3 : (gi + 1) * gw * 3], graysum[gi * gw : (gi + 1) * gw],
-                        gray2sum[gi * gw : (gi + 1) * gw], np.empty((2, n3), np.uint8), np.empty((2, n3), np.uint16), np.empty(gw * 3, np.uint16))
+    ghc = -(-gh // f)
+    gwc = -(-gw // f)
+    for ci in nb.prange(ghc):
+        gsum = graysum[ci * gwc : (ci + 1) * gwc]
+        gsq = gray2sum[ci * gwc : (ci + 1) * gwc]
+        gsum[:] = 0
+        gsq[:] = 0
+        fine = np.empty((3, gw), np.float32)  # one row of the fine grid's luma sums, their squares; scratch
+        for gi in range(ci * f, min(ci * f + f, gh)):
+            y0 = gi * s
+            y1 = min(y0 + s, h)
+            # flat loops over the interleaved row (per-column accumulators), then the
+            # per-block reductions: they vectorise; a per-pixel loop did not
+            rowsum = np.zeros(n3, np.uint16)  # integer sums of uint8: they vectorise twice as wide
+            rowmin = np.full(n3, 255, np.uint8)
+            rowsq = np.zeros(w, np.float32)
+            for y in range(y0, y1):
+                rs = src[y * n3 : (y + 1) * n3]
+                rbl = blur[y * n3 : (y + 1) * n3]
+                rd = dst[y * n3 : (y + 1) * n3]
+                if sharpen:
+                    for i in range(n3):
+                        v = np.float32(rs[i])
+                        # branchless: the gate is 0 or 1 (data-dependent branches mispredict)
+                        d = v - np.float32(rbl[i])
+                        v = np.float32(np.int32(min(max(v + np.float32(abs(d) >= threshold) * amount * d, lo), hi) + half))
+                        u = np.uint8(v)
+                        rd[i] = u
+                        rowsum[i] += np.uint16(u)
+                        rowmin[i] = min(rowmin[i], u)
+                    _add_luma_squares(rd, w, rowsq)
+                else:
+                    for i in range(n3):
+                        u = rs[i]
+                        rowsum[i] += np.uint16(u)
+                        rowmin[i] = min(rowmin[i], u)
+                    _add_luma_squares(rs, w, rowsq)
+            _pool_block_row(rowmin, rowsum, rowsq, w, s, gw, bmin[gi * gw * 3 : (gi + 1) * gw * 3], fine[0], fine[1],
+                            np.empty((2, n3), np.uint8), np.empty((2, n3), np.uint16), np.empty(gw * 3, np.uint16))
+            _add_pooled(fine, f, gsum, gsq)
+
+
+@nb.njit(**_JIT_FAST)
+def _add_pooled(fine, f, gsum, gsq):  # pragma: no cover - compiled
+    """Adds one row of the fine grid's luma sums (``fine[0]``) and squared-luma sums
+    (``fine[1]``) onto the coarse grid's row ``gsum``, ``gsq``, ``f`` fine cells to a
+    coarse one (``fine[2]``: scratch)."""
+    n = fine.shape[1]
+    m = gsum.shape[0]
+    t = fine[2][:m]
+    _pool_plane(fine[0], n, f, t)
+    for j in range(m):
+        gsum[j] += t[j]
+    _pool_plane(fine[1], n, f, t)
+    for j in range(m):
+        gsq[j] += t[j]
 
 
 @nb.njit(**_JIT_FAST)
@@ -440,7 +466,7 @@ FUSED_BLUR_TAPS = 7
 
 
 @nb.njit(parallel=True, **_JIT_FAST)
-def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, grow, orow, taps, amount, threshold, graysum, bmin, gray2sum, nbands,
+def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, f, grow, orow, taps, amount, threshold, graysum, bmin, gray2sum, nbands,
                          band_lo, band_hi, within):  # pragma: no cover
     """Eq. 6.1 stretch, Gaussian blur, unsharp combine and pooling onto the grid, in one
     read of the frame and one write of ``S``.
@@ -448,8 +474,9 @@ def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, grow, orow, taps, amount, th
     ``P = clip(grow I + orow, 0, 255)`` (float32, not rounded, as the reference blurs
     it), ``B`` its separable blur by the 7 symmetric ``taps`` (BORDER_REFLECT_101 as
     OpenCV; needs ``h, w > 3``), then ``S`` and the block statistics exactly as
-    :func:`sharpen_and_pool` computes them from ``P`` and ``B``. Each of ``nbands``
-    bands of grid rows keeps the 7 stretched rows around the current one in a ring
+    :func:`sharpen_and_pool` computes them from ``P`` and ``B`` (the minima on the ``s``
+    grid, the guide's sums on the ``f`` times coarser one). Each of ``nbands``
+    bands of coarse grid rows keeps the 7 stretched rows around the current one in a ring
     (L2-resident) and the vertical pass of the current row in an L1 buffer, so the
     frame-sized P and B of the three-pass chain (stretch, ``sepFilter2D``, combine) are
     never written. A band recomputes 3 rows of P at each end; a call works bands
@@ -473,11 +500,18 @@ def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, grow, orow, taps, amount, th
     lo = np.float32(0.0)
     hi = np.float32(255.0)
     k0, k1, k2, k3 = taps[3], taps[4], taps[5], taps[6]
+    ghc = -(-gh // f)
+    gwc = -(-gw // f)
     for band in nb.prange(band_lo, band_hi):
-        gi0 = (band * gh) // nbands
-        gi1 = ((band + 1) * gh) // nbands
-        if gi1 <= gi0:
+        ci0 = (band * ghc) // nbands
+        ci1 = ((band + 1) * ghc) // nbands
+        if ci1 <= ci0:
             continue
+        gi0 = ci0 * f  # (a band owns whole coarse rows: no other band adds to its guide sums)
+        gi1 = min(ci1 * f, gh)
+        graysum[ci0 * gwc : ci1 * gwc] = 0
+        gray2sum[ci0 * gwc : ci1 * gwc] = 0
+        fine = np.empty((3, gw), np.float32)  # one row of the fine grid's luma sums, their squares; scratch
         ya = gi0 * s
         yb = min(gi1 * s, h)
         base = ya - 3  # the ring slot of row yy is (yy - base) % K, never negative
@@ -558,8 +592,9 @@ def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, grow, orow, taps, amount, th
             if s == 2:  # the usual dark grid: statistics from the block's two rows at its end
                 if y % 2 == 1 or y == h - 1:
                     gi = y // 2
-                    _pool_2x2(dst[2 * gi * n3 : (2 * gi + 1) * n3], rd, y % 2 == 1, w, gw, bmin[gi * gw * 3 : (gi + 1) * gw * 3], graysum[gi * gw : (gi + 1) * gw],
-                              gray2sum[gi * gw : (gi + 1) * gw])
+                    _pool_2x2(dst[2 * gi * n3 : (2 * gi + 1) * n3], rd, y % 2 == 1, w, gw, bmin[gi * gw * 3 : (gi + 1) * gw * 3], fine[0], fine[1])
+                    ci = gi // f
+                    _add_pooled(fine, f, graysum[ci * gwc : (ci + 1) * gwc], gray2sum[ci * gwc : (ci + 1) * gwc])
             elif s == 3:  # the 4K dark grid: the same from the block's three rows
                 if y % 3 == 2 or y == h - 1:
                     gi = y // 3
@@ -569,8 +604,10 @@ def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, grow, orow, taps, amount, th
                     r0 = dst[y0 * n3 : (y0 + 1) * n3]
                     ra = dst[(y0 + 1) * n3 : (y0 + 2) * n3] if ka > 0 else r0
                     rb = rd if kb > 0 else r0
-                    _pool_3x3(r0, ra, rb, ka, kb, w, bmin[gi * gw * 3 : (gi + 1) * gw * 3], graysum[gi * gw : (gi + 1) * gw],
-                              gray2sum[gi * gw : (gi + 1) * gw], scratch8[0][: gw * 3], bsum3, lsq)
+                    _pool_3x3(r0, ra, rb, ka, kb, w, bmin[gi * gw * 3 : (gi + 1) * gw * 3], fine[0], fine[1],
+                              scratch8[0][: gw * 3], bsum3, lsq)
+                    ci = gi // f
+                    _add_pooled(fine, f, graysum[ci * gwc : (ci + 1) * gwc], gray2sum[ci * gwc : (ci + 1) * gwc])
             else:  # any other grid: per-column accumulators over the block's rows
                 for i in range(n3):
                     u = rd[i]
@@ -579,8 +616,10 @@ def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, grow, orow, taps, amount, th
                 _add_luma_squares(rd, w, rowsq)
                 if (y + 1) % s == 0 or y == h - 1:  # the last row of grid row y // s
                     gi = y // s
-                    _pool_block_row(rowmin, rowsum, rowsq, w, s, gw, bmin[gi * gw * 3 : (gi + 1) * gw * 3], graysum[gi * gw : (gi + 1) * gw],
-                                    gray2sum[gi * gw : (gi + 1) * gw], scratch8, scratch16, sums)
+                    _pool_block_row(rowmin, rowsum, rowsq, w, s, gw, bmin[gi * gw * 3 : (gi + 1) * gw * 3], fine[0], fine[1],
+                                    scratch8, scratch16, sums)
+                    ci = gi // f
+                    _add_pooled(fine, f, graysum[ci * gwc : (ci + 1) * gwc], gray2sum[ci * gwc : (ci + 1) * gwc])
                     rowsum[:] = 0
                     rowmin[:] = 255
                     rowsq[:] = 0
@@ -714,44 +753,17 @@ def top_mean_blocks(dark, img, h, w, s, n, out):  # pragma: no cover - compiled
 
 
 @nb.njit(**_JIT_FAST)
-def guide_means(graysum, gray2sum, gwd, f, gh, gw, counts, gray, gray2):  # pragma: no cover - compiled
-    """The guided filter's guide on the coarse grid from the dark grid's luma sums:
-    ``gray`` = the block means of the luma (0..1) and ``gray2`` those of its square,
-    summed over ``f x f`` fine cells (the far cells clipped) and divided by ``counts``
-    (pixels per coarse block times 255), in one pass over both fine grids."""
-    ghd = graysum.shape[0] // gwd
-    # the f rows of each coarse row summed first (contiguous, vectorised), then f columns
-    # at a time: a scatter to ``j // f`` per fine cell took 2.1-2.7 ms at 1080p (an
-    # integer division each, not vectorised), on the render's one-threaded path
-    acc = np.empty(gwd, np.float32)
-    acc2 = np.empty(gwd, np.float32)
-    for ci in range(gh):
-        r0 = ci * f
-        acc[:] = graysum[r0 * gwd : (r0 + 1) * gwd]
-        acc2[:] = gray2sum[r0 * gwd : (r0 + 1) * gwd]
-        for i in range(r0 + 1, min(r0 + f, ghd)):
-            r = graysum[i * gwd : (i + 1) * gwd]
-            r2 = gray2sum[i * gwd : (i + 1) * gwd]
-            for j in range(gwd):
-                acc[j] += r[j]
-                acc2[j] += r2[j]
-        o = gray[ci * gw : (ci + 1) * gw]
-        o2 = gray2[ci * gw : (ci + 1) * gw]
-        for cj in range(gw):
-            seg = acc[cj * f : min(cj * f + f, gwd)]
-            seg2 = acc2[cj * f : min(cj * f + f, gwd)]
-            v = np.float32(0.0)
-            v2 = np.float32(0.0)
-            for k in range(seg.shape[0]):
-                v += seg[k]
-                v2 += seg2[k]
-            o[cj] = v
-            o2[cj] = v2
+def guide_means(graysum, gray2sum, counts, gray, gray2):  # pragma: no cover - compiled
+    """The guided filter's guide on the coarse grid from the first pass's luma sums
+    there: ``gray`` = the block means of the luma (0..1) and ``gray2`` those of its
+    square, ``counts`` the pixels per block times 255. (The first pass pools the sums
+    onto this grid itself; summed here from the dark grid's, they took 0.45 ms at 1080p
+    on the render's critical path.)"""
     inv255 = np.float32(1.0 / 255.0)
-    for q in range(gh * gw):
+    for q in range(gray.shape[0]):
         inv = np.float32(1.0) / counts[q]
-        gray[q] *= inv
-        gray2[q] *= inv * inv255
+        gray[q] = graysum[q] * inv
+        gray2[q] = gray2sum[q] * (inv * inv255)
 
 
 @nb.njit(**_JIT_FAST)
