@@ -195,6 +195,15 @@ def test_recovery_kernels_match_formula_with_constant_coefficients():
                               m.astype(np.float32).reshape(-1), pdec, penc)
     ref = np.rint(255 * linear_to_srgb(np.clip(srgb_to_linear(j) @ m.T, 0, 1)))
     assert np.abs(out.astype(int) - ref).max() <= 1
+    # the render writes the output over S: in place, the same values
+    inplace = src.copy()
+    _fused.recover_and_colour(inplace.reshape(-1), inplace.reshape(-1), H, W, GW, *_grid_args(a, b), atm, np.float32(0.1),
+                              m.astype(np.float32).reshape(-1), pdec, penc)
+    np.testing.assert_array_equal(inplace, out)
+    _fused.recover_u8(src.reshape(-1), out.reshape(-1), H, W, GW, *_grid_args(a, b), atm, np.float32(0.1))
+    inplace = src.copy()
+    _fused.recover_u8(inplace.reshape(-1), inplace.reshape(-1), H, W, GW, *_grid_args(a, b), atm, np.float32(0.1))
+    np.testing.assert_array_equal(inplace, out)
 
 
 def test_grid_axis_interpolates_between_block_centres():

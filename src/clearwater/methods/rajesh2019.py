@@ -512,7 +512,9 @@ def _fast_dehaze(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool, shar
 
 def _first_pass(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool, sharpen: bool) -> tuple[np.ndarray, ...]:
     """The render's one pass over the frame before the grid work: ``(S, graysum,
-    gray2sum, smin)``, the sharpened frame and its statistics on the dark grid."""
+    gray2sum, smin, fresh)``, the sharpened frame and its statistics on the grids;
+    ``fresh``: S is a new array of this call's own (the final pass then writes the
+    output over it)."""
     if stretch and sharpen and _fuses(frame, p):
         call, nbands, first = _fused_first_pass(frame, stats, p)
         call(0, nbands)
@@ -538,15 +540,15 @@ def _fused_first_pass(frame: np.ndarray, stats: dict, p: dict, nbands: int = 0, 
     """Stretch, blur and combine in one pass over the frame (P of Eq. 6.1 unrounded, as
     the reference blurs it), pooled onto the grids: ``(call, nbands, outputs)``, where
     ``call(lo, hi)`` works bands ``lo .. hi - 1`` (``nbands`` default: 4 per numba
-    thread) and ``outputs`` = ``(S, graysum, gray2sum, smin)`` once every band is done
-    (:func:`_first_pass_buffers`).
+    thread) and ``outputs`` = ``(S, graysum, gray2sum, smin, True)`` once every band is
+    done (:func:`_first_pass`, :func:`_first_pass_buffers`).
     ``within``: the limits are the frame's own extremes, so the stretch does not clip
     (the faster form of :func:`~clearwater.ops._fused.stretch_sharpen_pool`)."""
     h, w = frame.shape[:2]
     s, gh, gw, s_d, ghd, gwd, kd, f = _grids(h, w, p)
     graysum, gray2sum, smin = _first_pass_buffers(frame, p)
     gain, offset = _stretch_affine(stats["low"], stats["high"])
-    dst = _buffer("rgb_c", frame.shape, np.uint8)
+    dst = np.empty(frame.shape, np.uint8)  # S, then the output over it (the final pass works row by row)
     nbands = min(gh, nbands or 4 * numba.get_num_threads())  # (bands of the coarse grid's rows)
     args = (np.ascontiguousarray(frame).reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd, f,
             np.tile(gain.astype(np.float32), w), np.tile(offset.astype(np.float32), w), _gaussian_taps(float(p["sigma"])).reshape(-1),
@@ -555,7 +557,7 @@ def _fused_first_pass(frame: np.ndarray, stats: dict, p: dict, nbands: int = 0, 
     def call(lo: int, hi: int) -> None:
         _fused.stretch_sharpen_pool(*args, lo, hi, within)
 
-    return call, nbands, (dst, graysum, gray2sum, smin)
+    return call, nbands, (dst, graysum, gray2sum, smin, True)
 
 
 def _chain_first_pass(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool, sharpen: bool) -> tuple[np.ndarray, ...]:
@@ -570,22 +572,23 @@ def _chain_first_pass(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool,
         g = _gaussian_taps(float(p["sigma"]))
         blur = cv2.sepFilter2D(src, -1, g, g, dst=_buffer("rgb_b", frame.shape, np.uint8), borderType=cv2.BORDER_REFLECT_101)
         # a separate output: writing S over the blur it reads made the pass 3.5x slower
-        dst = _buffer("rgb_c", frame.shape, np.uint8)
+        dst = np.empty(frame.shape, np.uint8)
     else:
         blur = dst = src
     _fused.sharpen_and_pool(
         src.reshape(-1), blur.reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd, f, amount, threshold, sharpen, graysum, smin,
         gray2sum,
     )
-    return dst, graysum, gray2sum, smin
+    return dst, graysum, gray2sum, smin, sharpen  # (without sharpening S is the frame or a working buffer)
 
 
 def _dehaze_rest(frame: np.ndarray, first: tuple[np.ndarray, ...], stats: dict, p: dict, matrix: np.ndarray | None) -> np.ndarray:
-    """From the first pass's outputs ``(S, graysum, gray2sum, smin)``: the grid
-    transmission, the grid guided filter, and the final pass (recovery, colour)."""
+    """From the first pass's outputs (:func:`_first_pass`): the grid transmission, the
+    grid guided filter, and the final pass (recovery, colour), written over S when S is
+    the pass's own (one frame-sized stream less: 1080p, 2 threads, 2-3 % faster)."""
     h, w = frame.shape[:2]
     s, gh, gw, s_d, ghd, gwd, kd, f = _grids(h, w, p)
-    dst, graysum, gray2sum, smin = first
+    dst, graysum, gray2sum, smin, fresh = first
     atm = np.maximum(np.asarray(stats["atmospheric"], dtype=np.float64), MIN_LIGHT)
     # the block means of the luma and of its square: the guide's variance inside a block,
     # lost by the block means alone, enters var(I) of the guided filter (as at full
@@ -597,7 +600,7 @@ def _dehaze_rest(frame: np.ndarray, first: tuple[np.ndarray, ...], stats: dict, 
     t = _grid_transmission(smin.reshape(ghd, gwd, 3), atm, kd, f, gh, gw, p["omega"])
     a, b = _grid_guided_coefficients(gray.reshape(gh, gw), t, max(1, round(p["radius"] / s)), p["eps"], gray2.reshape(gh, gw))
     ry0, ry1, rwy, cx0, cx1, cwx = _grid_taps(h, w, s)
-    out = np.empty_like(frame)
+    out = dst if fresh else np.empty_like(frame)
     grid_args = (
         dst.reshape(-1), out.reshape(-1), h, w, gw,
         np.ascontiguousarray(a, np.float32).reshape(-1), np.ascontiguousarray(b, np.float32).reshape(-1),

@@ -904,7 +904,8 @@ def recover_and_colour(
     coefficients; ``J_c = clip((S_c/255 - A_c)/t + A_c, 0, 1)``;
     ``out = rint(255 encode(clip(mat @ decode(J), 0, 1)))`` with the sRGB curve as in
     :func:`curve_polynomials` (``pdec``, ``penc``): decode, 3x3 on linear light, encode,
-    all vectorisable.
+    all vectorisable. ``out`` may be ``src`` (each row is read whole before it is
+    written).
     """
     d0, d1, d2, d3, d4, d5, d6 = pdec[0], pdec[1], pdec[2], pdec[3], pdec[4], pdec[5], pdec[6]
     c0, c1, c2, c3, c4, c5 = penc[0, 0], penc[0, 1], penc[0, 2], penc[0, 3], penc[0, 4], penc[0, 5]
@@ -976,7 +977,8 @@ def recover_and_colour(
 @nb.njit(parallel=True, **_JIT_FAST)
 def recover_u8(src, out, h, w, gw, mean_a, mean_b, ry0, ry1, rwy, cx0, cx1, cwx, atm, t0):  # pragma: no cover - compiled
     """The final pass without a colour step: ``out_c = rint(255 J_c)`` (see
-    :func:`recover_and_colour`); a separate kernel so that its loop vectorises.
+    :func:`recover_and_colour`); a separate kernel so that its loop vectorises. ``out``
+    may be ``src`` (each pixel is read before it is written).
 
     """
     inv255 = np.float32(1.0 / 255.0)
