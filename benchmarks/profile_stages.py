@@ -84,7 +84,7 @@ def main() -> None:
         "  (chain) blur (sepFilter2D)": lambda: cv2.sepFilter2D(src, -1, R._gaussian_taps(p["sigma"]), R._gaussian_taps(p["sigma"]), borderType=cv2.BORDER_REFLECT_101),
         "  (chain) sharpen_and_pool": lambda: _fused.sharpen_and_pool(src.reshape(-1), blur.reshape(-1), dst.reshape(-1), h, w, s_d,
                                                               ghd, gwd, f, np.float32(0.8), np.float32(5.0), True, graysum, bmin, graysum.copy()),
-        "  grid transmission": lambda: R._grid_transmission(fmin, atm, kd, f, gh, gw, 0.95),
+        "  grid transmission": lambda: R._grid_transmission(fmin, atm, kd, f, gw, 0.95, 0, gh),
         "  grid guided filter": lambda: R._grid_guided_coefficients(gray, gray, 15, 1e-4),
         "  recover_and_colour": lambda: _fused.recover_and_colour(dst.reshape(-1), out.reshape(-1), h, w, gw, ga, gb, ry0, ry1, rwy,
                                                                   cx0, cx1, cwx, atm, np.float32(0.1), mat, R._PDEC, R._PENC),

@@ -269,3 +269,30 @@ def test_process_is_render_of_estimate(real_images, threads):
     finally:
         set_threads(before)
     assert m.process is not None
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_dehazing_in_two_parts_equals_one_part(monkeypatch, threads):
+    # each part's transmission and guided filter take the rows beyond it that the
+    # erosion and the box filters read: the parts give the whole grid's values
+    from clearwater._threads import get_threads, set_threads
+    from clearwater._timing import synthetic_frame
+    from clearwater.methods import rajesh2019 as R
+
+    m = get_method("rajesh2019")
+    p = m.defaults()
+    before = get_threads()[1]
+    set_threads(threads)
+    try:
+        for w, h in ((640, 1080), (500, 1600)):  # grid 8, 135 rows, radius 8; grid 12, 134 rows, radius 5
+            img = synthetic_frame(w, h, seed=3)
+            s = R.grid_factor(h)
+            assert -(-h // s) >= R.SPLIT_RADII * max(1, round(p["radius"] / s))  # two parts
+            stats = m.estimate(img, **p)
+            two = m.render(img, stats, **p)
+            monkeypatch.setattr(R, "SPLIT_RADII", 10**9)
+            one = m.render(img, stats, **p)
+            monkeypatch.undo()
+            np.testing.assert_array_equal(two, one)
+    finally:
+        set_threads(before)

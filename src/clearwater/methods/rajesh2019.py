@@ -260,21 +260,18 @@ def _stretch_affine(low: np.ndarray, high: np.ndarray) -> tuple[np.ndarray, np.n
     return gain, np.where(ok, -255.0 * lo * gain, 0.0)
 
 
-def _grid_transmission(fmin: np.ndarray, atm: np.ndarray, kd: int, f: int, gh: int, gw: int, omega: float) -> np.ndarray:
-    """``1 - omega * dark(I / A)`` on the coarse (gh, gw) grid from the min-pooled fine
-    grid ``fmin`` (uint8, (ghd, gwd, 3)): the per-channel erosion over ``kd`` fine cells,
-    ``min_c E_c / A_c``, area-pooled over ``f x f`` fine cells (erosion commutes with
-    positive scaling and the channel minimum). With 2 threads, in two halves of coarse
-    rows side by side, each eroded with the ``kd // 2`` fine rows beyond it that its
-    erosion reads (the same values; 1080p: 0.8-0.9 ms whole, on the render's critical
-    path)."""
-    m, r = gh // 2, kd // 2
-    if numba.get_num_threads() < 2 or m == 0 or m * f + r > fmin.shape[0]:
-        return _pooled_transmission(_erode(np.ascontiguousarray(fmin), kd), atm, f, gh, gw, omega)
-    cut = m * f
-    top = helper_pool(1).submit(_one_thread, lambda: _pooled_transmission(_erode(fmin[: cut + r], kd)[:cut], atm, f, m, gw, omega))
-    bottom = _one_thread(lambda: _pooled_transmission(_erode(fmin[cut - r :], kd)[r:], atm, f, gh - m, gw, omega))
-    return np.concatenate([top.result(), bottom])
+def _grid_transmission(fmin: np.ndarray, atm: np.ndarray, kd: int, f: int, gw: int, omega: float, g0: int, g1: int) -> np.ndarray:
+    """``1 - omega * dark(I / A)`` on coarse rows ``g0 .. g1 - 1`` of the (gh, gw) grid
+    from the min-pooled fine grid ``fmin`` (uint8, (ghd, gwd, 3)): the per-channel
+    erosion over ``kd`` fine cells, ``min_c E_c / A_c``, area-pooled over ``f x f`` fine
+    cells (erosion commutes with positive scaling and the channel minimum). The fine rows
+    are eroded with the ``kd // 2`` rows beyond them that the erosion reads: the values
+    of the whole grid's."""
+    ghd = fmin.shape[0]
+    a, b = g0 * f, min(g1 * f, ghd)  # the fine rows pooled
+    d0, d1 = max(0, a - kd // 2), min(ghd, b + kd // 2)
+    eroded = _erode(np.ascontiguousarray(fmin[d0:d1]), kd)[a - d0 : b - d0]
+    return _pooled_transmission(eroded, atm, f, g1 - g0, gw, omega)
 
 
 def _pooled_transmission(eroded: np.ndarray, atm: np.ndarray, f: int, gh: int, gw: int, omega: float) -> np.ndarray:
@@ -419,42 +416,15 @@ def _estimate_grids(frame: np.ndarray, p: dict, lim: dict[str, Any], *, want_whi
     return stats
 
 
-#: Grids of at least this many cells go through the guided filter in two halves of rows
-#: (2 threads, one per half): measured at 2 threads, halves 0.36 against 0.41 ms whole at
-#: 135 x 240 cells (1080p), 0.51 against 0.68 at 180 x 320 (4K); 0.17 against 0.10 at 68 x 120.
-GF_SPLIT_CELLS = 20000
-
-
 def _grid_guided_coefficients(gray: np.ndarray, t: np.ndarray, radius: int, eps: float,
                                gray2: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`_guided_rows` over the whole grid, as two halves of rows when the grid has
-    at least ``8 radius`` rows and :data:`GF_SPLIT_CELLS` cells: each half with the
-    ``2 radius`` rows beyond it that its
-    two box filters read, the rows it does not own dropped. With 2 threads the halves run
-    at once (1080p: the one-threaded OpenCV box filters were the largest serial step of
-    the render); with 1, one after the other, so that the output does not depend on the
-    thread count (a box filter's running sums start at the top of its input).
-
-    ``gray2``: the mean of the squared guide over each cell (default ``gray**2``, a guide
-    without structure finer than the grid)."""
-    gh = gray.shape[0]
-    r = int(radius)
+    """:func:`_guided_rows` over the whole (small) grid, its kernels on one thread (2
+    threads: the white's 68 x 120 grid at 1080p, 0.18 ms split over both, 0.10 like
+    this). ``gray2``: the mean of the squared guide over each cell (default ``gray**2``,
+    a guide without structure finer than the grid)."""
     if gray2 is None:
         gray2 = np.square(gray, dtype=np.float32)
-    if gh < 8 * r or gray.size < GF_SPLIT_CELLS:
-        # small grids in one piece, its kernels on one thread (2 threads: the white's
-        # 68 x 120 grid at 1080p, 0.18 ms in halves, 0.10 like this)
-        return _one_thread(_guided_rows, gray, gray2, t, r, eps)
-    m, halo = gh // 2, 2 * r
-    args_top = (gray[: m + halo], gray2[: m + halo], t[: m + halo], r, eps)
-    args_bottom = (gray[m - halo :], gray2[m - halo :], t[m - halo :], r, eps)
-    if numba.get_num_threads() >= 2:
-        job = helper_pool(1).submit(_one_thread, _guided_rows, *args_top)
-        bottom = _one_thread(_guided_rows, *args_bottom)
-        top = job.result()
-    else:
-        top, bottom = _guided_rows(*args_top), _guided_rows(*args_bottom)
-    return (np.concatenate([top[0][:m], bottom[0][halo:]]), np.concatenate([top[1][:m], bottom[1][halo:]]))
+    return _one_thread(_guided_rows, gray, gray2, t, int(radius), eps)
 
 
 def _one_thread(fn, *args):
@@ -582,10 +552,24 @@ def _chain_first_pass(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool,
     return dst, graysum, gray2sum, smin, sharpen  # (without sharpening S is the frame or a working buffer)
 
 
+#: The render's dehazing and final pass go in two parts of rows once the guided-filter
+#: grid has at least this many filter radii of rows (each part's grid work then repeats
+#: at most a quarter of the other's).
+SPLIT_RADII = 8
+
+
 def _dehaze_rest(frame: np.ndarray, first: tuple[np.ndarray, ...], stats: dict, p: dict, matrix: np.ndarray | None) -> np.ndarray:
     """From the first pass's outputs (:func:`_first_pass`): the grid transmission, the
     grid guided filter, and the final pass (recovery, colour), written over S when S is
-    the pass's own (one frame-sized stream less: 1080p, 2 threads, 2-3 % faster)."""
+    the pass's own (one frame-sized stream less: 1080p, 2 threads, 2-3 % faster).
+
+    In two parts of rows, top and bottom (:func:`_dehaze_part`), each from the grids
+    with the rows beyond it that its filters read, so that with 2 threads each thread
+    takes one part from the grid work to the last pixel without waiting for the other
+    (1080p: the transmission and the guided filter as halves side by side, then the
+    final pass over both threads, took 1.2 ms more, most of it in the hand-overs). With
+    1 thread the same two parts, one after the other: the output does not depend on the
+    thread count (the box filters' running sums start at the top of their input)."""
     h, w = frame.shape[:2]
     s, gh, gw, s_d, ghd, gwd, kd, f = _grids(h, w, p)
     dst, graysum, gray2sum, smin, fresh = first
@@ -597,20 +581,45 @@ def _dehaze_rest(frame: np.ndarray, first: tuple[np.ndarray, ...], stats: dict, 
     gray = np.empty(gh * gw, np.float32)
     gray2 = np.empty(gh * gw, np.float32)
     _fused.guide_means(graysum, gray2sum, _block_counts(h, w, s).reshape(-1), gray, gray2)
-    t = _grid_transmission(smin.reshape(ghd, gwd, 3), atm, kd, f, gh, gw, p["omega"])
-    a, b = _grid_guided_coefficients(gray.reshape(gh, gw), t, max(1, round(p["radius"] / s)), p["eps"], gray2.reshape(gh, gw))
-    ry0, ry1, rwy, cx0, cx1, cwx = _grid_taps(h, w, s)
     out = dst if fresh else np.empty_like(frame)
-    grid_args = (
-        dst.reshape(-1), out.reshape(-1), h, w, gw,
-        np.ascontiguousarray(a, np.float32).reshape(-1), np.ascontiguousarray(b, np.float32).reshape(-1),
-        ry0, ry1, rwy, cx0, cx1, cwx, atm.astype(np.float32), np.float32(p["t0"]),
-    )
-    if matrix is None:
-        _fused.recover_u8(*grid_args)
+    r = max(1, round(p["radius"] / s))
+    part = functools.partial(_dehaze_part, dst, out, smin.reshape(ghd, gwd, 3), gray.reshape(gh, gw), gray2.reshape(gh, gw),
+                             atm, p, s, kd, f, r, None if matrix is None else matrix.astype(np.float32).reshape(-1))
+    if gh < SPLIT_RADII * r:
+        part(0, h)
+    elif numba.get_num_threads() >= 2:
+        job = helper_pool(1).submit(_one_thread, part, 0, h // 2)
+        _one_thread(part, h // 2, h)
+        job.result()
     else:
-        _fused.recover_and_colour(*grid_args, matrix.astype(np.float32).reshape(-1), _PDEC, _PENC)
+        part(0, h // 2)
+        part(h // 2, h)
     return out
+
+
+def _dehaze_part(S: np.ndarray, out: np.ndarray, fmin: np.ndarray, gray: np.ndarray, gray2: np.ndarray, atm: np.ndarray,
+                 p: dict, s: int, kd: int, f: int, r: int, mat: np.ndarray | None, y0: int, y1: int) -> None:
+    """Rows ``y0 .. y1 - 1`` of the output: the transmission and the guided filter on the
+    coarse rows that these rows interpolate from, with the ``2 r`` rows beyond them that
+    the two box filters read (their values are then those of the whole grid's), and the
+    final pass over these rows."""
+    h, w = S.shape[:2]
+    gh, gw = gray.shape
+    ry0, ry1, rwy, cx0, cx1, cwx = _grid_taps(h, w, s)
+    c0, c1 = int(ry0[y0]), int(ry1[y1 - 1]) + 1  # the coefficient rows read
+    g0, g1 = max(0, c0 - 2 * r), min(gh, c1 + 2 * r)
+    t = _grid_transmission(fmin, atm, kd, f, gw, p["omega"], g0, g1)
+    a, b = _guided_rows(gray[g0:g1], gray2[g0:g1], t, r, p["eps"])
+    args = (
+        S[y0:y1].reshape(-1), out[y0:y1].reshape(-1), y1 - y0, w, gw,
+        np.ascontiguousarray(a[c0 - g0 : c1 - g0]).reshape(-1), np.ascontiguousarray(b[c0 - g0 : c1 - g0]).reshape(-1),
+        ry0[y0:y1] - np.uint64(c0), ry1[y0:y1] - np.uint64(c0), rwy[y0:y1], cx0, cx1, cwx,
+        atm.astype(np.float32), np.float32(p["t0"]),
+    )
+    if mat is None:
+        _fused.recover_u8(*args)
+    else:
+        _fused.recover_and_colour(*args, mat, _PDEC, _PENC)
 
 
 _PDEC, _PENC = _fused.curve_polynomials()
