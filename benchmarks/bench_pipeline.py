@@ -9,6 +9,15 @@ The baseline is the straightforward careful dehazer: dark channel by ``cv2.erode
 atmospheric light by ``np.argpartition``, a float32 box-filter guided filter at full
 resolution (radius 60, eps 1e-4), recovery in float32.
 
+The speed-up compares the two timed in alternation, six rounds (--frames 30) of: three
+baseline frames, then twelve rajesh2019 frames, the first frame of the baseline's and
+the first two of rajesh2019's not counted (the medians of the rest), so that a change
+in the shared machine's speed during the run weighs on both alike (timed one after the
+other, a burst of load during either moved the ratio by a quarter). The frames not
+counted start from the caches the other method left (measured: rajesh2019 12.1 and
+10.7 ms against 10.2-10.5 for the next ones); a robot that runs one method alone
+never pays that, so they are left out as the warm-up frames are.
+
 The rajesh2019 figures time one image as ``clearwater.enhance`` does (``Method.run``: the
 estimate's grid work beside the first pass); a row below gives a stream's path at 1080p
 (``estimate`` then ``render``, as the video and ROS tools call them).
@@ -35,6 +44,7 @@ import numpy as np
 
 from clearwater._threads import set_threads
 from clearwater._timing import synthetic_frame, time_method, time_method_in_flight
+from clearwater.methods import get_method
 
 TARGET_1080P_MS = 15.0
 TARGET_4K_MS = 50.0
@@ -66,16 +76,28 @@ def baseline_dcp(rgb: np.ndarray, *, patch: int = 15, omega: float = 0.95, t0: f
     return np.clip(j * 255.0 + 0.5, 0, 255).astype(np.uint8)
 
 
-def time_baseline(frame: np.ndarray, frames: int) -> tuple[float, float]:
-    """(median wall ms, median process CPU ms) of the baseline per frame."""
-    baseline_dcp(frame)
-    times, cpu = [], []
-    for _ in range(frames):
+def time_interleaved(frame: np.ndarray, rounds: int = 6) -> dict[str, float]:
+    """Medians (wall and process CPU ms) of the baseline and of rajesh2019's one-image
+    path, timed in alternation: each round three baseline frames, then twelve rajesh2019
+    frames, the first baseline frame and the first two rajesh2019 frames not counted
+    (they start from the caches the other method left)."""
+    m = get_method("rajesh2019")
+    p = m.defaults()
+    res: dict[str, list[float]] = {"base": [], "base_cpu": [], "fast": [], "fast_cpu": []}
+
+    def timed(key: str, fn, count: bool) -> None:
         t, c = time.perf_counter(), time.process_time()
-        baseline_dcp(frame)
-        times.append(time.perf_counter() - t)
-        cpu.append(time.process_time() - c)
-    return 1000.0 * statistics.median(times), 1000.0 * statistics.median(cpu)
+        fn()
+        if count:
+            res[key].append(1000.0 * (time.perf_counter() - t))
+            res[key + "_cpu"].append(1000.0 * (time.process_time() - c))
+
+    for _ in range(rounds):
+        for k in range(3):
+            timed("base", lambda: baseline_dcp(frame), k >= 1)
+        for k in range(12):
+            timed("fast", lambda: m.run(frame, **p), k >= 2)
+    return {k: statistics.median(v) for k, v in res.items()}
 
 
 _MEMORY_CHILD = r"""
@@ -123,11 +145,12 @@ def main() -> int:
     t4k = time_method("rajesh2019", f4k, frames=max(5, args.frames // 3), warmup=2)
     t600 = time_method("rajesh2019", synthetic_frame(600, 400), frames=args.frames, warmup=3)
     flight = time_method_in_flight("rajesh2019", f1080, frames=args.frames, warmup=2, workers=used) if used >= 2 else None
-    base, base_cpu = time_baseline(f1080, max(3, args.frames // 6))
+    alt = time_interleaved(f1080, rounds=max(3, args.frames // 5))
+    base, base_cpu = alt["base"], alt["base_cpu"]
     mem = memory_per_4k_frame(used)
     r1080, r4k, r600 = t1080["ms_per_frame"], t4k["ms_per_frame"], t600["ms_per_frame"]
-    ratio = base / r1080
-    ratio_cpu = base_cpu / t1080["cpu_ms_per_frame"]
+    ratio = base / alt["fast"]
+    ratio_cpu = base_cpu / alt["fast_cpu"]
     rows.append(("rajesh2019 600x400", r600, "ms", None, t600["cpu_ms_per_frame"]))
     rows.append(("rajesh2019 1920x1080", r1080, "ms", TARGET_1080P_MS, t1080["cpu_ms_per_frame"]))
     rows.append(("  1080p, a stream's estimate + render", t1080s["ms_per_frame"], "ms", None, t1080s["cpu_ms_per_frame"]))
@@ -137,6 +160,7 @@ def main() -> int:
         rows.append((f"  1080p, {used} frames in flight: ms/frame", flight["ms_per_frame"], "ms", None, flight["cpu_ms_per_frame"]))
         rows.append(("  1080p, in flight: latency of one frame", flight["latency_ms"], "ms", None, None))
     rows.append(("baseline OpenCV+numpy DCP 1920x1080", base, "ms", None, base_cpu))
+    rows.append(("  rajesh2019 1080p, alternated with it", alt["fast"], "ms", None, alt["fast_cpu"]))
     rows.append(("speed-up over baseline at 1080p", ratio, "x", TARGET_RATIO, ratio_cpu))
     rows.append(("peak memory added per 4K frame (first)", mem["added_mib"], "MiB", TARGET_4K_MIB, None))
     rows.append(("  later 4K frames (buffers reused)", mem["steady_added_mib"], "MiB", None, None))
@@ -163,7 +187,8 @@ def main() -> int:
                           "cpu_ms_1080p": t1080["cpu_ms_per_frame"], "stream_ms_1080p": t1080s["ms_per_frame"],
                           "in_flight_ms_per_frame_1080p": None if flight is None else flight["ms_per_frame"],
                           "in_flight_latency_ms_1080p": None if flight is None else flight["latency_ms"], "cpu_ms_4k": t4k["cpu_ms_per_frame"],
-                          "baseline_ms_1080p": base, "baseline_cpu_ms_1080p": base_cpu, "ratio": ratio,
+                          "baseline_ms_1080p": base, "baseline_cpu_ms_1080p": base_cpu,
+                          "alternated_ms_1080p": alt["fast"], "ratio": ratio,
                           "ratio_cpu": ratio_cpu, "mem_added_4k_mib": mem["added_mib"], "all_targets_met": all_ok}))
     return 0
 
