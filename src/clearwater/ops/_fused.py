@@ -927,11 +927,6 @@ def recover_and_colour(
     # columns first, once per grid row (gh rows, not h: s times fewer gathers), then
     # per output row a contiguous lerp between two upsampled grid rows (1080p: the
     # interpolation took 3.5 of the pass's 14 ms)
-    a3 = np.empty(w * 3, np.float32)  # A repeated along a row: the recovery runs flat
-    for x in range(w):
-        a3[3 * x] = a0
-        a3[3 * x + 1] = a1
-        a3[3 * x + 2] = a2
     cola, colb = _upsample_columns(mean_a, mean_b, gw, w, cx0, cx1, cwx)
     for y in nb.prange(h):
         o0 = np.int64(ry0[y]) * w  # (uint64 * int64 would be float64 in numba)
@@ -943,12 +938,12 @@ def recover_and_colour(
         cb1 = colb[o1 : o1 + w]
         rs = src[y * w * 3 : (y + 1) * w * 3]
         ro = out[y * w * 3 : (y + 1) * w * 3]
-        # short loops over one row held in float32 buffers (L1-resident) instead of one
+        # short loops over one row held in a float32 buffer (L1-resident) instead of one
         # loop doing everything: each vectorises on its own (one fused loop did not).
-        # Per pixel 1/t (the coefficients' row lerp inline), repeated for the 3 values;
-        # then recovery and decode flat over the row; the 3x3; the encode. 1080p, 1
-        # thread: 7.3 -> 6.8 ms against recovery per pixel and decode flat
-        it3 = np.empty(w * 3, np.float32)
+        # Per pixel 1/t (the coefficients' row lerp inline) and the recovery of its 3
+        # values; then the decode flat over the row; the 3x3; the encode. (1080p, 1
+        # thread, alternated: 5.2-5.5 -> 4.4-5.1 ms against 1/t stored 3 times per pixel
+        # and the recovery flat with the decode.)
         f = np.empty(w * 3, np.float32)
         for x in range(w):
             s0 = np.float32(rs[3 * x]) * inv255
@@ -957,12 +952,11 @@ def recover_and_colour(
             ax = ca0[x] + wy * (ca1[x] - ca0[x])
             bx = cb0[x] + wy * (cb1[x] - cb0[x])
             it = one / max(ax * (_LR * s0 + _LG * s1 + _LB * s2) + bx, t0)
-            it3[3 * x] = it
-            it3[3 * x + 1] = it
-            it3[3 * x + 2] = it
+            f[3 * x] = min(max((s0 - a0) * it + a0, zero), one)
+            f[3 * x + 1] = min(max((s1 - a1) * it + a1, zero), one)
+            f[3 * x + 2] = min(max((s2 - a2) * it + a2, zero), one)
         for i in range(w * 3):
-            jv = min(max((np.float32(rs[i]) * inv255 - a3[i]) * it3[i] + a3[i], zero), one)
-            f[i] = _decode(jv, knee_v, islope, d0, d1, d2, d3, d4, d5, d6)
+            f[i] = _decode(f[i], knee_v, islope, d0, d1, d2, d3, d4, d5, d6)
         for x in range(w):
             l0 = f[3 * x]
             l1 = f[3 * x + 1]
