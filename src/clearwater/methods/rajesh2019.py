@@ -570,46 +570,71 @@ def _dehaze_rest(frame: np.ndarray, first: tuple[np.ndarray, ...], stats: dict, 
     final pass over both threads, took 1.2 ms more, most of it in the hand-overs). With
     1 thread the same two parts, one after the other: the output does not depend on the
     thread count (the box filters' running sums start at the top of their input)."""
+    out, part, rows = _dehaze_setup(frame, first, stats, p, matrix)
+    if len(rows) == 2 and numba.get_num_threads() >= 2:
+        job = helper_pool(1).submit(_one_thread, part, *rows[0])
+        _one_thread(part, *rows[1])
+        job.result()
+    else:
+        for y0, y1 in rows:
+            part(y0, y1)
+    return out
+
+
+def _dehaze_setup(frame: np.ndarray, first: tuple[np.ndarray, ...], stats: dict, p: dict, matrix: np.ndarray | None):
+    """``(out, part, rows)`` for :func:`_dehaze_rest`: the output array (S itself when the
+    first pass made S), ``part(y0, y1)`` (:func:`_dehaze_part`) and the parts' row
+    ranges. Nothing is read from the first pass's outputs yet."""
     h, w = frame.shape[:2]
     s, gh, gw, s_d, ghd, gwd, kd, f = _grids(h, w, p)
     dst, graysum, gray2sum, smin, fresh = first
     atm = np.maximum(np.asarray(stats["atmospheric"], dtype=np.float64), MIN_LIGHT)
+    out = dst if fresh else np.empty_like(frame)
+    r = max(1, round(p["radius"] / s))
+    part = functools.partial(_dehaze_part, dst, out, smin.reshape(ghd, gwd, 3), graysum, gray2sum, atm, p, s, kd, f, r,
+                             None if matrix is None else matrix.astype(np.float32).reshape(-1))
+    return out, part, [(0, h)] if gh < SPLIT_RADII * r else [(0, h // 2), (h // 2, h)]
+
+
+def _part_rows(h: int, w: int, s: int, kd: int, f: int, r: int, y0: int, y1: int) -> tuple[int, int, int, int]:
+    """``(c0, c1, g0, g1)``: the coarse rows whose coefficients output rows ``y0 .. y1 - 1``
+    interpolate from, and those the guided filter reads for them (``2 r`` more each side)."""
+    gh = -(-h // s)
+    ry0, ry1 = _grid_taps(h, w, s)[:2]
+    c0, c1 = int(ry0[y0]), int(ry1[y1 - 1]) + 1
+    return c0, c1, max(0, c0 - 2 * r), min(gh, c1 + 2 * r)
+
+
+def _part_reads(h: int, w: int, p: dict, y0: int, y1: int) -> tuple[int, int]:
+    """The coarse rows of the first pass's outputs that :func:`_dehaze_part` of output
+    rows ``y0 .. y1 - 1`` reads: the guide's sums there and the minima the erosion reads
+    around them (S's rows lie inside)."""
+    s, gh, gw, s_d, ghd, gwd, kd, f = _grids(h, w, p)
+    g0, g1 = _part_rows(h, w, s, kd, f, max(1, round(p["radius"] / s)), y0, y1)[2:]
+    halo = -(-(kd // 2) // f)
+    return max(0, g0 - halo), min(gh, g1 + halo)
+
+
+def _dehaze_part(S: np.ndarray, out: np.ndarray, fmin: np.ndarray, graysum: np.ndarray, gray2sum: np.ndarray, atm: np.ndarray,
+                 p: dict, s: int, kd: int, f: int, r: int, mat: np.ndarray | None, y0: int, y1: int) -> None:
+    """Rows ``y0 .. y1 - 1`` of the output: the guide, the transmission and the guided
+    filter on the coarse rows that these rows interpolate from, with the ``2 r`` rows
+    beyond them that the two box filters read (their values are then those of the whole
+    grid's), and the final pass over these rows."""
+    h, w = S.shape[:2]
+    gw = -(-w // s)
+    ry0, ry1, rwy, cx0, cx1, cwx = _grid_taps(h, w, s)
+    c0, c1, g0, g1 = _part_rows(h, w, s, kd, f, r, y0, y1)
     # the block means of the luma and of its square: the guide's variance inside a block,
     # lost by the block means alone, enters var(I) of the guided filter (as at full
     # resolution). Without it a lamp-lit or high-contrast frame lost up to 15 dB against
     # the reference (an above-water colour chart: 39.7 dB; with it 54.3)
-    gray = np.empty(gh * gw, np.float32)
-    gray2 = np.empty(gh * gw, np.float32)
-    _fused.guide_means(graysum, gray2sum, _block_counts(h, w, s).reshape(-1), gray, gray2)
-    out = dst if fresh else np.empty_like(frame)
-    r = max(1, round(p["radius"] / s))
-    part = functools.partial(_dehaze_part, dst, out, smin.reshape(ghd, gwd, 3), gray.reshape(gh, gw), gray2.reshape(gh, gw),
-                             atm, p, s, kd, f, r, None if matrix is None else matrix.astype(np.float32).reshape(-1))
-    if gh < SPLIT_RADII * r:
-        part(0, h)
-    elif numba.get_num_threads() >= 2:
-        job = helper_pool(1).submit(_one_thread, part, 0, h // 2)
-        _one_thread(part, h // 2, h)
-        job.result()
-    else:
-        part(0, h // 2)
-        part(h // 2, h)
-    return out
-
-
-def _dehaze_part(S: np.ndarray, out: np.ndarray, fmin: np.ndarray, gray: np.ndarray, gray2: np.ndarray, atm: np.ndarray,
-                 p: dict, s: int, kd: int, f: int, r: int, mat: np.ndarray | None, y0: int, y1: int) -> None:
-    """Rows ``y0 .. y1 - 1`` of the output: the transmission and the guided filter on the
-    coarse rows that these rows interpolate from, with the ``2 r`` rows beyond them that
-    the two box filters read (their values are then those of the whole grid's), and the
-    final pass over these rows."""
-    h, w = S.shape[:2]
-    gh, gw = gray.shape
-    ry0, ry1, rwy, cx0, cx1, cwx = _grid_taps(h, w, s)
-    c0, c1 = int(ry0[y0]), int(ry1[y1 - 1]) + 1  # the coefficient rows read
-    g0, g1 = max(0, c0 - 2 * r), min(gh, c1 + 2 * r)
+    gray = np.empty((g1 - g0, gw), np.float32)
+    gray2 = np.empty((g1 - g0, gw), np.float32)
+    _fused.guide_means(graysum[g0 * gw : g1 * gw], gray2sum[g0 * gw : g1 * gw], _block_counts(h, w, s).reshape(-1)[g0 * gw : g1 * gw],
+                       gray.reshape(-1), gray2.reshape(-1))
     t = _grid_transmission(fmin, atm, kd, f, gw, p["omega"], g0, g1)
-    a, b = _guided_rows(gray[g0:g1], gray2[g0:g1], t, r, p["eps"])
+    a, b = _guided_rows(gray, gray2, t, r, p["eps"])
     args = (
         S[y0:y1].reshape(-1), out[y0:y1].reshape(-1), y1 - y0, w, gw,
         np.ascontiguousarray(a[c0 - g0 : c1 - g0]).reshape(-1), np.ascontiguousarray(b[c0 - g0 : c1 - g0]).reshape(-1),
@@ -695,23 +720,58 @@ def _process(frame: np.ndarray, **p: Any) -> np.ndarray:
     else:
         first_lim = _estimate_limits(frame, p, stretch=True)
     call, nbands, first = _fused_first_pass(frame, first_lim, p, nbands=PROCESS_BANDS, within=within)
+    threads = numba.get_num_threads()
+    h, w = frame.shape[:2]
+    gh = _grids(h, w, p)[1]
+    edges = [(b * gh) // nbands for b in range(nbands + 1)]  # the bands' coarse rows (as the kernel splits them)
     bands = itertools.count()  # next() is atomic under the GIL: each band goes to one thread
+    parts = itertools.count()
+    done = [False] * nbands
+    ready: list = []  # (out, part, rows) once the estimate is in
+    cond = threading.Condition()
 
     def work_bands() -> None:
         while (b := next(bands)) < nbands:
             call(b, b + 1)
+            with cond:
+                done[b] = True
+                cond.notify_all()
 
-    def grids_then_bands() -> tuple[dict, np.ndarray]:
+    def a_part() -> None:
+        # the first thread out of the bands takes the top part (its bands are done first),
+        # the other the bottom one: each starts once the bands it reads are done, with no
+        # hand-over between the threads
+        with cond:
+            cond.wait_for(lambda: ready)
+        out, part, rows = ready[0]
+        k = next(parts)
+        if k >= len(rows):
+            return
+        lo, hi = _part_reads(h, w, p, *rows[k])
+        need = [b for b in range(nbands) if edges[b] < hi and edges[b + 1] > lo]
+        with cond:
+            cond.wait_for(lambda: all(done[b] for b in need))
+        if len(rows) == 1:  # a small frame: its one part on every thread
+            numba.set_num_threads(threads)
+        part(*rows[k])
+
+    def grids_bands_part() -> dict:
         lim = _estimate_limits(frame, p, stretch=True, blocks=blocks.result(), extremes=extremes) if within else first_lim
         stats = _estimate_grids(frame, p, lim, want_white=True)
-        m = _adaptation(stats, p)
+        setup = _dehaze_setup(frame, first, stats, p, _adaptation(stats, p))
+        with cond:
+            ready.append(setup)
+            cond.notify_all()
         work_bands()
-        return stats, m
+        a_part()
+        return stats
 
-    job = helper_pool(1).submit(_one_thread, grids_then_bands)  # (after ``blocks``: the helper is one thread)
+    job = helper_pool(1).submit(_one_thread, grids_bands_part)
     _one_thread(work_bands)
-    stats, m = job.result()
-    return _finish(frame, first, stats, p, m)
+    _one_thread(a_part)
+    job.result()
+    out = ready[0][0]
+    return _fast_balance(out, p["balance_clip"]) if p["balance"] else out
 
 
 def _ref_dehaze(x: np.ndarray, atm: np.ndarray, p: dict) -> np.ndarray:
