@@ -297,18 +297,19 @@ def _grids(h: int, w: int, p: dict) -> tuple[int, int, int, int, int, int, int, 
 def _grid_estimate(frame: np.ndarray, p: dict, *, stretch: bool, want_white: bool) -> dict[str, np.ndarray]:
     """Limits, A and (optionally) the white of the stretched frame P, from one read of it.
 
-    One fused pass gives the minimum, maximum and sum of each channel over the blocks of
-    the dark-channel grid ``s_d`` (of the frame; of P itself when ``clip_percent > 0``,
-    whose limits need the histogram). Limits (Eq. 6.1): the extremes of the block
-    extremes, exact. The stretch is monotone per channel, so P's block minima are the
-    stretched block minima, exactly, and without clipping P's block means are the
-    stretched block means. A: :func:`_top_mean_colour` of P's block means over the grid
-    dark channel (the block minima eroded over ``kd`` cells), the definition both paths
-    share (:func:`grid_atmospheric_light`). The white: the estimator on P dehazed on the
+    Limits (Eq. 6.1): the frame's per-channel extremes, exact (of P itself when
+    ``clip_percent > 0``, whose limits need the histogram). One fused pass gives the
+    minimum of each channel over the blocks of the dark-channel grid ``s_d`` and the
+    sums over the white's blocks (:func:`_frame_blocks`). The stretch is monotone per
+    channel, so P's block minima are the stretched block minima, exactly, and without
+    clipping P's block means are the stretched block means. A: the mean of P's block
+    means over the brightest cells of the grid dark channel (the block minima eroded
+    over ``kd`` cells; :func:`~clearwater.ops._fused.top_mean_blocks`), the definition
+    both paths share (:func:`grid_atmospheric_light`). The white: the estimator on P dehazed on the
     coarse grid (:func:`_grid_transmission`, the grid guided filter on the block means),
     as the render step does for the sharpened frame.
 
-    In two halves: :func:`_estimate_limits` (the read of the frame and the limits, all
+    In two halves: :func:`_estimate_limits` (the reads of the frame and the limits, all
     the render's first pass needs) and :func:`_estimate_grids` (the grid work).
     """
     return _estimate_grids(frame, p, _estimate_limits(frame, p, stretch=stretch), want_white=want_white)
