@@ -529,27 +529,51 @@ def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, f, grow, orow, taps, amount,
             for yy in range(ya - 3, ya + 3):
                 o = ((yy - base) % K) * n3
                 _stretch_row(img, _reflect101(yy, h), n3, grow, orow, ring[o : o + n3])
+        # within: the vertical passes of two rows at once, from the 8 rows they read, each
+        # uint8 row converted once for both (1080p: the pass alone on one thread, min
+        # 5.3-5.6 -> 5.1-5.2 ms; the frame on 2 threads, alternated, 4-4.5 % faster on a
+        # busy machine, 0-1 % on a quiet one)
+        vp2 = np.empty(n3 + 18 if within else 1, np.float32)
+        pending = False  # vp2 holds this row's vertical pass already
         for y in range(ya, yb):
-            vc = vp[9 : 9 + n3]
+            cur = vp
             if within:
-                q0 = _reflect101(y - 3, h) * n3
-                q1 = _reflect101(y - 2, h) * n3
-                q2 = _reflect101(y - 1, h) * n3
-                q4 = _reflect101(y + 1, h) * n3
-                q5 = _reflect101(y + 2, h) * n3
-                q6 = _reflect101(y + 3, h) * n3
-                i0 = img[q0 : q0 + n3]
-                i1 = img[q1 : q1 + n3]
-                i2 = img[q2 : q2 + n3]
                 ic = img[y * n3 : (y + 1) * n3]
-                i4 = img[q4 : q4 + n3]
-                i5 = img[q5 : q5 + n3]
-                i6 = img[q6 : q6 + n3]
                 pc = ring[0:1]  # (not read: P is formed in the combine)
-                for i in range(n3):  # the blur of I here; of P = grow I + orow in the combine
-                    vc[i] = (k0 * np.float32(ic[i]) + k1 * (np.float32(i2[i]) + np.float32(i4[i]))
-                             + k2 * (np.float32(i1[i]) + np.float32(i5[i])) + k3 * (np.float32(i0[i]) + np.float32(i6[i])))
+                if pending:
+                    cur = vp2
+                    pending = False
+                else:
+                    vc = vp[9 : 9 + n3]
+                    q0 = _reflect101(y - 3, h) * n3
+                    q1 = _reflect101(y - 2, h) * n3
+                    q2 = _reflect101(y - 1, h) * n3
+                    q4 = _reflect101(y + 1, h) * n3
+                    q5 = _reflect101(y + 2, h) * n3
+                    q6 = _reflect101(y + 3, h) * n3
+                    i0 = img[q0 : q0 + n3]
+                    i1 = img[q1 : q1 + n3]
+                    i2 = img[q2 : q2 + n3]
+                    i4 = img[q4 : q4 + n3]
+                    i5 = img[q5 : q5 + n3]
+                    i6 = img[q6 : q6 + n3]
+                    q7 = _reflect101(y + 4, h) * n3
+                    i7 = img[q7 : q7 + n3]
+                    vn = vp2[9 : 9 + n3]
+                    for i in range(n3):  # the blur of I here; of P = grow I + orow in the combine
+                        a0 = np.float32(i0[i])
+                        a1 = np.float32(i1[i])
+                        a2 = np.float32(i2[i])
+                        a3 = np.float32(ic[i])
+                        a4 = np.float32(i4[i])
+                        a5 = np.float32(i5[i])
+                        a6 = np.float32(i6[i])
+                        a7 = np.float32(i7[i])
+                        vc[i] = k0 * a3 + k1 * (a2 + a4) + k2 * (a1 + a5) + k3 * (a0 + a6)
+                        vn[i] = k0 * a4 + k1 * (a3 + a5) + k2 * (a2 + a6) + k3 * (a1 + a7)
+                    pending = y + 1 < yb  # (a band's odd last row: the next row's pass unused)
             else:
+                vc = vp[9 : 9 + n3]
                 ic = img[y * n3 : (y + 1) * n3]
                 o = ((y + 3 - base) % K) * n3
                 _stretch_row(img, _reflect101(y + 3, h), n3, grow, orow, ring[o : o + n3])
@@ -569,16 +593,17 @@ def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, f, grow, orow, taps, amount,
                 p6 = ring[o6 : o6 + n3]
                 for i in range(n3):
                     vc[i] = k0 * pc[i] + k1 * (p2[i] + p4[i]) + k2 * (p1[i] + p5[i]) + k3 * (p0[i] + p6[i])
+            vc = cur[9 : 9 + n3]
             for k in range(1, 4):  # pixel -k is pixel k, pixel w-1+k is pixel w-1-k
                 for c in range(3):
-                    vp[3 * (3 - k) + c] = vp[3 * (3 + k) + c]
-                    vp[3 * (w + 2 + k) + c] = vp[3 * (w + 2 - k) + c]
-            va = vp[0:n3]
-            vb = vp[3 : 3 + n3]
-            vq = vp[6 : 6 + n3]
-            vd = vp[12 : 12 + n3]
-            ve = vp[15 : 15 + n3]
-            vf = vp[18 : 18 + n3]
+                    cur[3 * (3 - k) + c] = cur[3 * (3 + k) + c]
+                    cur[3 * (w + 2 + k) + c] = cur[3 * (w + 2 - k) + c]
+            va = cur[0:n3]
+            vb = cur[3 : 3 + n3]
+            vq = cur[6 : 6 + n3]
+            vd = cur[12 : 12 + n3]
+            ve = cur[15 : 15 + n3]
+            vf = cur[18 : 18 + n3]
             rd = dst[y * n3 : (y + 1) * n3]
             for i in range(n3):
                 b = k0 * vc[i] + k1 * (vq[i] + vd[i]) + k2 * (vb[i] + ve[i]) + k3 * (va[i] + vf[i])
