@@ -592,8 +592,11 @@ def _dehaze_setup(frame: np.ndarray, first: tuple[np.ndarray, ...], stats: dict,
     atm = np.maximum(np.asarray(stats["atmospheric"], dtype=np.float64), MIN_LIGHT)
     out = dst if fresh else np.empty_like(frame)
     r = max(1, round(p["radius"] / s))
-    part = functools.partial(_dehaze_part, dst, out, smin.reshape(ghd, gwd, 3), graysum, gray2sum, atm, p, s, kd, f, r,
-                             None if matrix is None else matrix.astype(np.float32).reshape(-1))
+    mat = None if matrix is None else matrix.astype(np.float32).reshape(-1)
+    part = functools.partial(_dehaze_part, dst, out, smin.reshape(ghd, gwd, 3), graysum, gray2sum, atm, p, s, kd, f, r, mat)
+    part.coefficients = functools.partial(_part_coefficients, (h, w), smin.reshape(ghd, gwd, 3), graysum, gray2sum, atm, p, s,
+                                          kd, f, r)
+    part.final_rows = functools.partial(_final_rows, dst, out, atm, p, s, mat)
     return out, part, [(0, h)] if gh < SPLIT_RADII * r else [(0, h // 2), (h // 2, h)]
 
 
@@ -618,13 +621,20 @@ def _part_reads(h: int, w: int, p: dict, y0: int, y1: int) -> tuple[int, int]:
 
 def _dehaze_part(S: np.ndarray, out: np.ndarray, fmin: np.ndarray, graysum: np.ndarray, gray2sum: np.ndarray, atm: np.ndarray,
                  p: dict, s: int, kd: int, f: int, r: int, mat: np.ndarray | None, y0: int, y1: int) -> None:
-    """Rows ``y0 .. y1 - 1`` of the output: the guide, the transmission and the guided
-    filter on the coarse rows that these rows interpolate from, with the ``2 r`` rows
-    beyond them that the two box filters read (their values are then those of the whole
-    grid's), and the final pass over these rows."""
-    h, w = S.shape[:2]
+    """Rows ``y0 .. y1 - 1`` of the output: :func:`_part_coefficients`, then
+    :func:`_final_rows` over these rows."""
+    coef = _part_coefficients(S.shape[:2], fmin, graysum, gray2sum, atm, p, s, kd, f, r, y0, y1)
+    _final_rows(S, out, atm, p, s, mat, coef, y0, y1)
+
+
+def _part_coefficients(shape: tuple[int, int], fmin: np.ndarray, graysum: np.ndarray, gray2sum: np.ndarray, atm: np.ndarray,
+                       p: dict, s: int, kd: int, f: int, r: int, y0: int, y1: int) -> tuple[np.ndarray, np.ndarray, int]:
+    """``(a, b, c0)``: the guided filter's coefficients on coarse rows ``c0 ..`` that
+    output rows ``y0 .. y1 - 1`` interpolate from. The guide, the transmission and the
+    filter are computed on those rows with the ``2 r`` rows beyond them that the two box
+    filters read (their values are then those of the whole grid's)."""
+    h, w = shape
     gw = -(-w // s)
-    ry0, ry1, rwy, cx0, cx1, cwx = _grid_taps(h, w, s)
     c0, c1, g0, g1 = _part_rows(h, w, s, kd, f, r, y0, y1)
     # the block means of the luma and of its square: the guide's variance inside a block,
     # lost by the block means alone, enters var(I) of the guided filter (as at full
@@ -636,10 +646,22 @@ def _dehaze_part(S: np.ndarray, out: np.ndarray, fmin: np.ndarray, graysum: np.n
                        gray.reshape(-1), gray2.reshape(-1))
     t = _grid_transmission(fmin, atm, kd, f, gw, p["omega"], g0, g1)
     a, b = _guided_rows(gray, gray2, t, r, p["eps"])
+    return a[c0 - g0 : c1 - g0], b[c0 - g0 : c1 - g0], c0
+
+
+def _final_rows(S: np.ndarray, out: np.ndarray, atm: np.ndarray, p: dict, s: int, mat: np.ndarray | None,
+                coef: tuple[np.ndarray, np.ndarray, int], y0: int, y1: int) -> None:
+    """The final pass (recovery, colour) over output rows ``y0 .. y1 - 1``, from
+    coefficients of :func:`_part_coefficients` for these rows or more."""
+    h, w = S.shape[:2]
+    gw = -(-w // s)
+    a, b, c0 = coef
+    ry0, ry1, rwy, cx0, cx1, cwx = _grid_taps(h, w, s)
+    lo, hi = int(ry0[y0]), int(ry1[y1 - 1]) + 1  # the coefficient rows these rows read
     args = (
         S[y0:y1].reshape(-1), out[y0:y1].reshape(-1), y1 - y0, w, gw,
-        np.ascontiguousarray(a[c0 - g0 : c1 - g0]).reshape(-1), np.ascontiguousarray(b[c0 - g0 : c1 - g0]).reshape(-1),
-        ry0[y0:y1] - np.uint64(c0), ry1[y0:y1] - np.uint64(c0), rwy[y0:y1], cx0, cx1, cwx,
+        np.ascontiguousarray(a[lo - c0 : hi - c0]).reshape(-1), np.ascontiguousarray(b[lo - c0 : hi - c0]).reshape(-1),
+        ry0[y0:y1] - np.uint64(lo), ry1[y0:y1] - np.uint64(lo), rwy[y0:y1], cx0, cx1, cwx,
         atm.astype(np.float32), np.float32(p["t0"]),
     )
     if mat is None:
@@ -685,6 +707,13 @@ def _finish(frame: np.ndarray, first: tuple[np.ndarray, ...], stats: dict, p: di
     return _fast_balance(out, p["balance_clip"]) if p["balance"] else out
 
 
+#: Chunks of rows per dehazing part in which :func:`_process`'s two threads share the
+#: final pass: each thread does its own part's, then what is left of the other's. On a
+#: quiet machine the parts end about together (0.4 % slower than without sharing); with
+#: one core half taken by another process, 10 % faster (1080p, alternated in one
+#: process, 14.2 -> 12.7 ms median).
+FINAL_CHUNKS = 3
+
 #: Bands of the first pass when :func:`_process` shares it between two threads (as they
 #: come free: 16 bands of about 68 rows at 1080p; each band recomputes 6 rows of P).
 PROCESS_BANDS = 16
@@ -702,8 +731,11 @@ def _process(frame: np.ndarray, **p: Any) -> np.ndarray:
     works bands of the first pass; the helper then takes bands too, as they come free, so
     that neither core waits. (With numba's parallel loop over the bands beside the
     helper, a static split left one core's bands waiting for the core the helper held:
-    slower than no overlap.) A stream, which smooths the estimate before rendering, goes
-    through ``estimate`` and ``render``.
+    slower than no overlap.) Each thread then goes from the bands straight to one part
+    of the dehazing (:func:`_dehaze_rest`) once the bands that part reads are done, and
+    the two share the final pass in chunks of rows (:data:`FINAL_CHUNKS`). A stream,
+    which smooths the estimate before rendering, goes through ``estimate`` and
+    ``render``.
     """
     if not _fuses(frame, p):
         return _render(frame, _estimate(frame, **p), **p)
@@ -738,10 +770,14 @@ def _process(frame: np.ndarray, **p: Any) -> np.ndarray:
                 done[b] = True
                 cond.notify_all()
 
+    coefs: list = [None, None]  # each part's coefficients, once its grid work is done
+    chunks = [itertools.count(), itertools.count()]
+
     def a_part() -> None:
         # the first thread out of the bands takes the top part (its bands are done first),
         # the other the bottom one: each starts once the bands it reads are done, with no
-        # hand-over between the threads
+        # hand-over between the threads; then the final pass in chunks of rows, the part's
+        # own first, then what is left of the other's (FINAL_CHUNKS)
         with cond:
             cond.wait_for(lambda: ready)
         out, part, rows = ready[0]
@@ -754,7 +790,20 @@ def _process(frame: np.ndarray, **p: Any) -> np.ndarray:
             cond.wait_for(lambda: all(done[b] for b in need))
         if len(rows) == 1:  # a small frame: its one part on every thread
             numba.set_num_threads(threads)
-        part(*rows[k])
+            part(*rows[k])
+            return
+        coef = part.coefficients(*rows[k])
+        with cond:
+            coefs[k] = coef
+            cond.notify_all()
+        n = FINAL_CHUNKS
+        for j in (k, 1 - k):
+            y0, y1 = rows[j]
+            while (c := next(chunks[j])) < n:
+                if coefs[j] is None:
+                    with cond:
+                        cond.wait_for(lambda: coefs[j] is not None)
+                part.final_rows(coefs[j], y0 + (y1 - y0) * c // n, y0 + (y1 - y0) * (c + 1) // n)
 
     def grids_bands_part() -> dict:
         lim = _estimate_limits(frame, p, stretch=True, blocks=blocks.result(), extremes=extremes) if within else first_lim
