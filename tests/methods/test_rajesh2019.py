@@ -296,3 +296,52 @@ def test_dehazing_in_two_parts_equals_one_part(monkeypatch, threads):
             np.testing.assert_array_equal(two, one)
     finally:
         set_threads(before)
+
+
+@pytest.mark.parametrize("where", ["estimate", "band"])
+def test_process_raises_from_either_thread_without_hanging(monkeypatch, where):
+    # the one-image path's two threads wait on each other's bands and parts: an error in
+    # either must reach the caller, not leave the other waiting (and the helper thread
+    # must be free for the next frame)
+    import threading
+
+    from clearwater._threads import get_threads, set_threads
+    from clearwater._timing import synthetic_frame
+    from clearwater.methods import rajesh2019 as R
+
+    m = get_method("rajesh2019")
+    p = m.defaults()
+    img = synthetic_frame(640, 1080, seed=4)
+    before = get_threads()[1]
+    set_threads(2)
+    try:
+        good = m.run(img, **p)
+        if where == "estimate":
+            def broken(*args, **kwargs):
+                raise RuntimeError("injected")
+            monkeypatch.setattr(R, "_estimate_grids", broken)
+        else:
+            kernel = R._fused.stretch_sharpen_pool
+
+            def broken(*args):
+                if args[-3] == 5:  # band 5, on whichever thread takes it
+                    raise RuntimeError("injected")
+                return kernel(*args)
+            monkeypatch.setattr(R._fused, "stretch_sharpen_pool", broken)
+        result: list = []
+
+        def run() -> None:
+            try:
+                m.run(img, **p)
+                result.append("returned")
+            except RuntimeError as exc:
+                result.append(str(exc))
+        t = threading.Thread(target=run, daemon=True)
+        t.start()
+        t.join(timeout=30)
+        assert not t.is_alive(), "process hung"
+        assert result == ["injected"]
+        monkeypatch.undo()
+        np.testing.assert_array_equal(m.run(img, **p), good)
+    finally:
+        set_threads(before)

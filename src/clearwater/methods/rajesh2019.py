@@ -763,8 +763,21 @@ def _process(frame: np.ndarray, **p: Any) -> np.ndarray:
     ready: list = []  # (out, part, rows) once the estimate is in
     cond = threading.Condition()
 
+    failed: list = []  # set by a thread that raised: the other stops waiting for it
+
+    def wait(predicate) -> bool:
+        if not predicate():
+            with cond:
+                cond.wait_for(lambda: failed or predicate())
+        return not failed
+
+    def fail() -> None:
+        with cond:
+            failed.append(True)
+            cond.notify_all()
+
     def work_bands() -> None:
-        while (b := next(bands)) < nbands:
+        while (b := next(bands)) < nbands and not failed:
             call(b, b + 1)
             with cond:
                 done[b] = True
@@ -778,16 +791,16 @@ def _process(frame: np.ndarray, **p: Any) -> np.ndarray:
         # the other the bottom one: each starts once the bands it reads are done, with no
         # hand-over between the threads; then the final pass in chunks of rows, the part's
         # own first, then what is left of the other's (FINAL_CHUNKS)
-        with cond:
-            cond.wait_for(lambda: ready)
+        if not wait(lambda: ready):
+            return
         out, part, rows = ready[0]
         k = next(parts)
         if k >= len(rows):
             return
         lo, hi = _part_reads(h, w, p, *rows[k])
         need = [b for b in range(nbands) if edges[b] < hi and edges[b + 1] > lo]
-        with cond:
-            cond.wait_for(lambda: all(done[b] for b in need))
+        if not wait(lambda: all(done[b] for b in need)):
+            return
         if len(rows) == 1:  # a small frame: its one part on every thread
             numba.set_num_threads(threads)
             part(*rows[k])
@@ -800,26 +813,37 @@ def _process(frame: np.ndarray, **p: Any) -> np.ndarray:
         for j in (k, 1 - k):
             y0, y1 = rows[j]
             while (c := next(chunks[j])) < n:
-                if coefs[j] is None:
-                    with cond:
-                        cond.wait_for(lambda: coefs[j] is not None)
+                if not wait(lambda: coefs[j] is not None):
+                    return
                 part.final_rows(coefs[j], y0 + (y1 - y0) * c // n, y0 + (y1 - y0) * (c + 1) // n)
 
-    def grids_bands_part() -> dict:
-        lim = _estimate_limits(frame, p, stretch=True, blocks=blocks.result(), extremes=extremes) if within else first_lim
-        stats = _estimate_grids(frame, p, lim, want_white=True)
-        setup = _dehaze_setup(frame, first, stats, p, _adaptation(stats, p))
-        with cond:
-            ready.append(setup)
-            cond.notify_all()
-        work_bands()
-        a_part()
-        return stats
+    def this_thread() -> None:
+        try:
+            work_bands()
+            a_part()
+        except BaseException:
+            fail()
+            raise
 
-    job = helper_pool(1).submit(_one_thread, grids_bands_part)
-    _one_thread(work_bands)
-    _one_thread(a_part)
-    job.result()
+    def helper() -> None:
+        try:
+            lim = _estimate_limits(frame, p, stretch=True, blocks=blocks.result(), extremes=extremes) if within else first_lim
+            stats = _estimate_grids(frame, p, lim, want_white=True)
+            setup = _dehaze_setup(frame, first, stats, p, _adaptation(stats, p))
+            with cond:
+                ready.append(setup)
+                cond.notify_all()
+            work_bands()
+            a_part()
+        except BaseException:
+            fail()
+            raise
+
+    job = helper_pool(1).submit(_one_thread, helper)
+    try:
+        _one_thread(this_thread)
+    finally:
+        job.result()  # (the helper's error, if it raised; it has stopped waiting for this thread's if this one did)
     out = ready[0][0]
     return _fast_balance(out, p["balance_clip"]) if p["balance"] else out
 
