@@ -271,11 +271,6 @@ def test_channel_extremes_are_the_per_channel_min_and_max():
     img = _frame(38, 53)
     img[5, 7, 1], img[37, 52, 2], img[0, 0, 0] = 3, 251, 250  # isolated extremes in single channels
     lo, hi = np.empty(3, np.uint8), np.empty(3, np.uint8)
-    _fused.channel_extremes(img.reshape(-1), img.reshape(-1), 53 * 3, lo, hi)
+    _fused.channel_extremes(img.reshape(-1), 53 * 3, lo, hi)
     np.testing.assert_array_equal(lo, img.reshape(-1, 3).min(0))
     np.testing.assert_array_equal(hi, img.reshape(-1, 3).max(0))
-    # two arrays: the minima of one, the maxima of the other
-    other = (255 - img).reshape(-1)
-    _fused.channel_extremes(img.reshape(-1), other, 53 * 3, lo, hi)
-    np.testing.assert_array_equal(lo, img.reshape(-1, 3).min(0))
-    np.testing.assert_array_equal(hi, other.reshape(-1, 3).max(0))

@@ -365,7 +365,7 @@ def _frame_limits(frame: np.ndarray) -> tuple[dict[str, np.ndarray], tuple[np.nd
     statistics): ``(limits, (lo8, hi8))``."""
     lo8, hi8 = np.empty(3, np.uint8), np.empty(3, np.uint8)
     flat = np.ascontiguousarray(frame).reshape(-1)
-    _fused.channel_extremes(flat, flat, frame.shape[1] * 3, lo8, hi8)
+    _fused.channel_extremes(flat, frame.shape[1] * 3, lo8, hi8)
     return _extreme_limits(lo8, hi8), (lo8, hi8)
 
 

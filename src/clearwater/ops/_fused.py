@@ -676,20 +676,19 @@ def channel_min(img, out):  # pragma: no cover - compiled
 
 
 @nb.njit(**_JIT_FAST)
-def channel_extremes(low_of, high_of, n3, lo, hi):  # pragma: no cover - compiled
-    """Per channel ``c``: ``lo[c]`` the minimum of ``low_of[3k + c]``, ``hi[c]`` the maximum
-    of ``high_of[3k + c]`` (interleaved uint8 arrays of 3 channels and the same length, a
-    multiple of the row length ``n3``, itself a multiple of 3). Row by row into per-column
-    extremes (contiguous: they vectorise), then each channel's columns. Of a frame
-    (``low_of`` = ``high_of`` = the frame): 0.25 ms at 1080p, one thread."""
-    rmin = low_of[:n3].copy()
-    rmax = high_of[:n3].copy()
-    for r in range(1, low_of.shape[0] // n3):
-        ra = low_of[r * n3 : (r + 1) * n3]
-        rb = high_of[r * n3 : (r + 1) * n3]
+def channel_extremes(img, n3, lo, hi):  # pragma: no cover - compiled
+    """Per channel ``c``: ``lo[c]`` the minimum and ``hi[c]`` the maximum of ``img[3k + c]``
+    (an interleaved uint8 array of 3 channels, a multiple of the row length ``n3``,
+    itself a multiple of 3). Row by row into per-column extremes (contiguous: they
+    vectorise), then each channel's columns. Of a 1080p frame: 0.23 ms, one thread."""
+    rmin = img[:n3].copy()
+    rmax = img[:n3].copy()
+    for r in range(1, img.shape[0] // n3):
+        row = img[r * n3 : (r + 1) * n3]
         for i in range(n3):
-            rmin[i] = min(rmin[i], ra[i])
-            rmax[i] = max(rmax[i], rb[i])
+            v = row[i]
+            rmin[i] = min(rmin[i], v)
+            rmax[i] = max(rmax[i], v)
     for c in range(3):
         a = np.uint8(255)
         b = np.uint8(0)
