@@ -49,7 +49,7 @@ from __future__ import annotations
 import functools
 import itertools
 import threading
-from typing import Any
+from typing import Any, Callable, NamedTuple
 
 import cv2
 import numba
@@ -564,28 +564,41 @@ def _dehaze_rest(frame: np.ndarray, first: tuple[np.ndarray, ...], stats: dict, 
     grid guided filter, and the final pass (recovery, colour), written over S when S is
     the pass's own (one frame-sized stream less: 1080p, 2 threads, 2-3 % faster).
 
-    In two parts of rows, top and bottom (:func:`_dehaze_part`), each from the grids
+    In two parts of rows, top and bottom (:func:`_dehaze_rows`), each from the grids
     with the rows beyond it that its filters read, so that with 2 threads each thread
     takes one part from the grid work to the last pixel without waiting for the other
     (1080p: the transmission and the guided filter as halves side by side, then the
     final pass over both threads, took 1.2 ms more, most of it in the hand-overs). With
     1 thread the same two parts, one after the other: the output does not depend on the
     thread count (the box filters' running sums start at the top of their input)."""
-    out, part, rows = _dehaze_setup(frame, first, stats, p, matrix)
-    if len(rows) == 2 and numba.get_num_threads() >= 2:
-        job = helper_pool(1).submit(_one_thread, part, *rows[0])
-        _one_thread(part, *rows[1])
+    d = _dehaze_setup(frame, first, stats, p, matrix)
+    if len(d.rows) == 2 and numba.get_num_threads() >= 2:
+        job = helper_pool(1).submit(_one_thread, _dehaze_rows, d, *d.rows[0])
+        _one_thread(_dehaze_rows, d, *d.rows[1])
         job.result()
     else:
-        for y0, y1 in rows:
-            part(y0, y1)
-    return out
+        for y0, y1 in d.rows:
+            _dehaze_rows(d, y0, y1)
+    return d.out
 
 
-def _dehaze_setup(frame: np.ndarray, first: tuple[np.ndarray, ...], stats: dict, p: dict, matrix: np.ndarray | None):
-    """``(out, part, rows)`` for :func:`_dehaze_rest`: the output array (S itself when the
-    first pass made S), ``part(y0, y1)`` (:func:`_dehaze_part`) and the parts' row
-    ranges. Nothing is read from the first pass's outputs yet."""
+class _Dehazing(NamedTuple):
+    """The dehazing of one frame after its first pass (:func:`_dehaze_setup`)."""
+
+    out: np.ndarray  #: the output (S itself when the first pass made S)
+    coefficients: Callable  #: ``(y0, y1) -> coef``: :func:`_part_coefficients` for output rows ``y0 .. y1 - 1``
+    final_rows: Callable  #: ``(coef, y0, y1)``: :func:`_final_rows`
+    rows: list  #: the parts' row ranges
+
+
+def _dehaze_rows(d: _Dehazing, y0: int, y1: int) -> None:
+    """Rows ``y0 .. y1 - 1`` of the output: their coefficients, then the final pass."""
+    d.final_rows(d.coefficients(y0, y1), y0, y1)
+
+
+def _dehaze_setup(frame: np.ndarray, first: tuple[np.ndarray, ...], stats: dict, p: dict, matrix: np.ndarray | None) -> _Dehazing:
+    """What :func:`_dehaze_rest` and :func:`_process` need to dehaze ``frame``'s rows in
+    parts. Nothing is read from the first pass's outputs yet."""
     h, w = frame.shape[:2]
     s, gh, gw, s_d, ghd, gwd, kd, f = _grids(h, w, p)
     dst, graysum, gray2sum, smin, fresh = first
@@ -593,14 +606,15 @@ def _dehaze_setup(frame: np.ndarray, first: tuple[np.ndarray, ...], stats: dict,
     out = dst if fresh else np.empty_like(frame)
     r = max(1, round(p["radius"] / s))
     mat = None if matrix is None else matrix.astype(np.float32).reshape(-1)
-    part = functools.partial(_dehaze_part, dst, out, smin.reshape(ghd, gwd, 3), graysum, gray2sum, atm, p, s, kd, f, r, mat)
-    part.coefficients = functools.partial(_part_coefficients, (h, w), smin.reshape(ghd, gwd, 3), graysum, gray2sum, atm, p, s,
-                                          kd, f, r)
-    part.final_rows = functools.partial(_final_rows, dst, out, atm, p, s, mat)
-    return out, part, [(0, h)] if gh < SPLIT_RADII * r else [(0, h // 2), (h // 2, h)]
+    return _Dehazing(
+        out,
+        functools.partial(_part_coefficients, (h, w), smin.reshape(ghd, gwd, 3), graysum, gray2sum, atm, p, s, kd, f, r),
+        functools.partial(_final_rows, dst, out, atm, p, s, mat),
+        [(0, h)] if gh < SPLIT_RADII * r else [(0, h // 2), (h // 2, h)],
+    )
 
 
-def _part_rows(h: int, w: int, s: int, kd: int, f: int, r: int, y0: int, y1: int) -> tuple[int, int, int, int]:
+def _part_rows(h: int, w: int, s: int, r: int, y0: int, y1: int) -> tuple[int, int, int, int]:
     """``(c0, c1, g0, g1)``: the coarse rows whose coefficients output rows ``y0 .. y1 - 1``
     interpolate from, and those the guided filter reads for them (``2 r`` more each side)."""
     gh = -(-h // s)
@@ -610,21 +624,13 @@ def _part_rows(h: int, w: int, s: int, kd: int, f: int, r: int, y0: int, y1: int
 
 
 def _part_reads(h: int, w: int, p: dict, y0: int, y1: int) -> tuple[int, int]:
-    """The coarse rows of the first pass's outputs that :func:`_dehaze_part` of output
-    rows ``y0 .. y1 - 1`` reads: the guide's sums there and the minima the erosion reads
+    """The coarse rows of the first pass's outputs that the dehazing of output rows
+    ``y0 .. y1 - 1`` reads (:func:`_part_coefficients`): the guide's sums there and the minima the erosion reads
     around them (S's rows lie inside)."""
     s, gh, gw, s_d, ghd, gwd, kd, f = _grids(h, w, p)
-    g0, g1 = _part_rows(h, w, s, kd, f, max(1, round(p["radius"] / s)), y0, y1)[2:]
+    g0, g1 = _part_rows(h, w, s, max(1, round(p["radius"] / s)), y0, y1)[2:]
     halo = -(-(kd // 2) // f)
     return max(0, g0 - halo), min(gh, g1 + halo)
-
-
-def _dehaze_part(S: np.ndarray, out: np.ndarray, fmin: np.ndarray, graysum: np.ndarray, gray2sum: np.ndarray, atm: np.ndarray,
-                 p: dict, s: int, kd: int, f: int, r: int, mat: np.ndarray | None, y0: int, y1: int) -> None:
-    """Rows ``y0 .. y1 - 1`` of the output: :func:`_part_coefficients`, then
-    :func:`_final_rows` over these rows."""
-    coef = _part_coefficients(S.shape[:2], fmin, graysum, gray2sum, atm, p, s, kd, f, r, y0, y1)
-    _final_rows(S, out, atm, p, s, mat, coef, y0, y1)
 
 
 def _part_coefficients(shape: tuple[int, int], fmin: np.ndarray, graysum: np.ndarray, gray2sum: np.ndarray, atm: np.ndarray,
@@ -635,7 +641,7 @@ def _part_coefficients(shape: tuple[int, int], fmin: np.ndarray, graysum: np.nda
     filters read (their values are then those of the whole grid's)."""
     h, w = shape
     gw = -(-w // s)
-    c0, c1, g0, g1 = _part_rows(h, w, s, kd, f, r, y0, y1)
+    c0, c1, g0, g1 = _part_rows(h, w, s, r, y0, y1)
     # the block means of the luma and of its square: the guide's variance inside a block,
     # lost by the block means alone, enters var(I) of the guided filter (as at full
     # resolution). Without it a lamp-lit or high-contrast frame lost up to 15 dB against
@@ -715,7 +721,8 @@ def _finish(frame: np.ndarray, first: tuple[np.ndarray, ...], stats: dict, p: di
 FINAL_CHUNKS = 3
 
 #: Bands of the first pass when :func:`_process` shares it between two threads (as they
-#: come free: 16 bands of about 68 rows at 1080p; each band recomputes 6 rows of P).
+#: come free: 16 bands of 64-72 rows at 1080p; in the ring form each band recomputes 6
+#: rows of P).
 PROCESS_BANDS = 16
 
 
@@ -760,7 +767,7 @@ def _process(frame: np.ndarray, **p: Any) -> np.ndarray:
     bands = itertools.count()  # next() is atomic under the GIL: each band goes to one thread
     parts = itertools.count()
     done = [False] * nbands
-    ready: list = []  # (out, part, rows) once the estimate is in
+    ready: list = []  # the _Dehazing, once the estimate is in
     cond = threading.Condition()
 
     failed: list = []  # set by a thread that raised: the other stops waiting for it
@@ -793,7 +800,8 @@ def _process(frame: np.ndarray, **p: Any) -> np.ndarray:
         # own first, then what is left of the other's (FINAL_CHUNKS)
         if not wait(lambda: ready):
             return
-        out, part, rows = ready[0]
+        d = ready[0]
+        rows = d.rows
         k = next(parts)
         if k >= len(rows):
             return
@@ -803,9 +811,9 @@ def _process(frame: np.ndarray, **p: Any) -> np.ndarray:
             return
         if len(rows) == 1:  # a small frame: its one part on every thread
             numba.set_num_threads(threads)
-            part(*rows[k])
+            _dehaze_rows(d, *rows[k])
             return
-        coef = part.coefficients(*rows[k])
+        coef = d.coefficients(*rows[k])
         with cond:
             coefs[k] = coef
             cond.notify_all()
@@ -815,7 +823,7 @@ def _process(frame: np.ndarray, **p: Any) -> np.ndarray:
             while (c := next(chunks[j])) < n:
                 if not wait(lambda: coefs[j] is not None):
                     return
-                part.final_rows(coefs[j], y0 + (y1 - y0) * c // n, y0 + (y1 - y0) * (c + 1) // n)
+                d.final_rows(coefs[j], y0 + (y1 - y0) * c // n, y0 + (y1 - y0) * (c + 1) // n)
 
     def this_thread() -> None:
         try:
@@ -844,7 +852,7 @@ def _process(frame: np.ndarray, **p: Any) -> np.ndarray:
         _one_thread(this_thread)
     finally:
         job.result()  # (the helper's error, if it raised; it has stopped waiting for this thread's if this one did)
-    out = ready[0][0]
+    out = ready[0].out
     return _fast_balance(out, p["balance_clip"]) if p["balance"] else out
 
 
