@@ -7,6 +7,12 @@ raw input (``identity``) as a row; for the unpaired sets, mean UCIQE (``matlab``
 and UIQM (``funiegan``) of the raw input, ``clearwater`` and ``fusion2018``; and the
 speed of ``clearwater`` at 1920x1080 (estimate + render, wall and CPU time).
 
+Each paired mean PSNR comes with its 95 % bootstrap interval over the set's scenes
+(``clearwater.bench.uncertainty``; near-duplicate frames are resampled together), and
+``clearwater``'s lead over the next best method with a paired interval: with 18 images,
+a mean moves by about a dB from one sample of images to another. ``--json`` keeps the
+per-image scores.
+
 ``clearwater``'s parameters were chosen on ``lsui_test_sample`` only; the other paired
 sets are held out.
 
@@ -47,6 +53,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 
 import clearwater  # noqa: E402
+from clearwater.bench.folds import scene_groups  # noqa: E402
+from clearwater.bench.uncertainty import bootstrap_difference, bootstrap_mean  # noqa: E402
 from clearwater.methods import get_method, method_names  # noqa: E402
 
 SHARED = Path(os.environ.get("CLEARWATER_SHARED", ROOT.parent / "shared"))
@@ -55,6 +63,10 @@ TUNING = "lsui_test_sample"
 PAIRED = ["lsui_test_sample", "uieb_t90_subset", "euvp_funiegan_test", "euvp_imagenet_shallowuwnet"]
 UNPAIRED = ["uieb_challenging60/raw", "u45/raw", "oceandark_lowlight/raw"]
 UNPAIRED_METHODS = ["identity", "clearwater", "fusion2018"]
+#: The issue's targets for the default on each paired set: mean PSNR (dB) and mean SSIM.
+TARGET_PSNR = 22.5
+TARGET_SSIM = 0.90
+TARGET_SETS = {"uieb_t90_subset", "lsui_test_sample"}
 EXTENSIONS = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff"}
 
 
@@ -105,6 +117,7 @@ def paired(set_name: str, methods: list[str], quick: bool) -> dict[str, dict]:
     folder = DATASETS / set_name
     files = _files(folder / "raw", quick)
     pairs = [(_read(p), _read(folder / "reference" / p.name)) for p in files]
+    scenes = scene_groups([raw for raw, _ in pairs])  # near-duplicate frames resampled together
     rows = {}
     for name in methods:
         ps, ss, t0, err = [], [], time.perf_counter(), None
@@ -118,8 +131,40 @@ def paired(set_name: str, methods: list[str], quick: bool) -> dict[str, dict]:
             ss.append(ssim(out, ref))
         dt = (time.perf_counter() - t0) / max(len(pairs), 1)
         rows[name] = {"psnr": float(np.mean(ps)) if ps and not err else None, "ssim": float(np.mean(ss)) if ss and not err else None, "s_per_image": dt, "n": len(pairs), "error": err}
-        print(f"  {name:24s} " + (f"error {err}" if err else f"{rows[name]['psnr']:7.3f} dB  {rows[name]['ssim']:.4f}  ({dt:.2f} s/image)"), flush=True)
+        if not err and np.all(np.isfinite(ps)):
+            ci = bootstrap_mean(ps, groups=scenes)
+            rows[name].update(psnr_ci=[ci.low, ci.high], per_image_psnr=[float(v) for v in ps], per_image_ssim=[float(v) for v in ss])
+        band = f" [{rows[name]['psnr_ci'][0]:.2f}, {rows[name]['psnr_ci'][1]:.2f}]" if "psnr_ci" in rows[name] else ""
+        print(f"  {name:24s} " + (f"error {err}" if err else f"{rows[name]['psnr']:7.3f} dB{band}  {rows[name]['ssim']:.4f}  ({dt:.2f} s/image)"), flush=True)
+    _margin(set_name, rows, scenes)
     return rows
+
+
+def _margin(set_name: str, rows: dict[str, dict], scenes: list[int]) -> None:
+    """How sure the default's lead and its PSNR target are: paired bootstrap intervals."""
+    own = rows.get("clearwater", {})
+    if "per_image_psnr" not in own:
+        return
+    ci = bootstrap_mean(own["per_image_psnr"], groups=scenes)
+    sc = bootstrap_mean(own["per_image_ssim"], groups=scenes)
+    own["ssim_ci"] = [sc.low, sc.high]
+
+    def against(low: float, high: float, target: float) -> str:
+        if set_name not in TARGET_SETS:
+            return ""
+        side = "lies below" if high < target else "lies above" if low > target else "contains"
+        return f" ({side} the target {target})"
+
+    print(f"  clearwater 95% intervals over {len(set(scenes))} scenes: PSNR [{ci.low:.2f}, {ci.high:.2f}] dB"
+          f"{against(ci.low, ci.high, TARGET_PSNR)}, SSIM [{sc.low:.4f}, {sc.high:.4f}]{against(sc.low, sc.high, TARGET_SSIM)}")
+    others = [n for n in rows if n != "clearwater" and "per_image_psnr" in rows[n]]
+    if not others:
+        return
+    best = max(others, key=lambda n: rows[n]["psnr"])
+    d = bootstrap_difference(own["per_image_psnr"], rows[best]["per_image_psnr"], groups=scenes)
+    own["margin"] = {"over": best, "psnr": d.mean, "ci": [d.low, d.high], "ahead": d.above_zero}
+    print(f"  clearwater minus the next best by PSNR ({best}): {d.mean:+.3f} dB, 95% interval "
+          f"[{d.low:+.3f}, {d.high:+.3f}], ahead in {100 * d.above_zero:.1f} % of resamples")
 
 
 def unpaired(set_name: str, methods: list[str], quick: bool) -> dict[str, dict]:
@@ -250,17 +295,21 @@ def cross_validate(settings: list[str], folds: int, seed: int = 0, grouped: bool
 
 def _table(title: str, rows: dict[str, dict], keys: tuple[str, str], missing: dict[str, str]) -> str:
     a, b = keys
-    lines = [f"\n### {title}", "", f"| method | {a} | {b} |", "|---|---|---|"]
+    band = any("psnr_ci" in r for r in rows.values())
+    lines = [f"\n### {title}", "", f"| method | {a} |" + (" 95% interval |" if band else "") + f" {b} |",
+             "|---|---|" + ("---|" if band else "") + "---|"]
     order = sorted(rows, key=lambda n: -(rows[n][a] if rows[n][a] is not None else -math.inf))
     for name in order:
         r = rows[name]
         label = "raw input (identity)" if name == "identity" else name
+        gap = " |" if band else ""
         if r["error"]:
-            lines.append(f"| {label} | error | {r['error'][:60]} |")
+            lines.append(f"| {label} | error |{gap} {r['error'][:60]} |")
         else:
-            lines.append(f"| {label} | {r[a]:.3f} | {r[b]:.4f} |")
+            ci = f" {r['psnr_ci'][0]:.2f}-{r['psnr_ci'][1]:.2f} |" if "psnr_ci" in r else gap
+            lines.append(f"| {label} | {r[a]:.3f} |{ci if band else ''} {r[b]:.4f} |")
     for name in missing:
-        lines.append(f"| {name} | missing | missing |")
+        lines.append(f"| {name} | missing |{' |' if band else ''} missing |")
     return "\n".join(lines)
 
 
