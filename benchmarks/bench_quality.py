@@ -141,11 +141,12 @@ def paired(set_name: str, methods: list[str], quick: bool) -> dict[str, dict]:
 
 
 def _margin(set_name: str, rows: dict[str, dict], scenes: list[int]) -> None:
-    """How sure the default's lead and its PSNR target are: paired bootstrap intervals."""
+    """How sure the default's means (against the targets) and its lead over the next best
+    method are: bootstrap intervals over the set's scenes, the lead's a paired one."""
     own = rows.get("clearwater", {})
     if "per_image_psnr" not in own:
         return
-    ci = bootstrap_mean(own["per_image_psnr"], groups=scenes)
+    low, high = own["psnr_ci"]
     sc = bootstrap_mean(own["per_image_ssim"], groups=scenes)
     own["ssim_ci"] = [sc.low, sc.high]
 
@@ -155,8 +156,8 @@ def _margin(set_name: str, rows: dict[str, dict], scenes: list[int]) -> None:
         side = "lies below" if high < target else "lies above" if low > target else "contains"
         return f" ({side} the target {target})"
 
-    print(f"  clearwater 95% intervals over {len(set(scenes))} scenes: PSNR [{ci.low:.2f}, {ci.high:.2f}] dB"
-          f"{against(ci.low, ci.high, TARGET_PSNR)}, SSIM [{sc.low:.4f}, {sc.high:.4f}]{against(sc.low, sc.high, TARGET_SSIM)}")
+    print(f"  clearwater 95% intervals over {len(set(scenes))} scenes: PSNR [{low:.2f}, {high:.2f}] dB"
+          f"{against(low, high, TARGET_PSNR)}, SSIM [{sc.low:.4f}, {sc.high:.4f}]{against(sc.low, sc.high, TARGET_SSIM)}")
     others = [n for n in rows if n != "clearwater" and "per_image_psnr" in rows[n]]
     if not others:
         return
@@ -307,7 +308,7 @@ def _table(title: str, rows: dict[str, dict], keys: tuple[str, str], missing: di
             lines.append(f"| {label} | error |{gap} {r['error'][:60]} |")
         else:
             ci = f" {r['psnr_ci'][0]:.2f}-{r['psnr_ci'][1]:.2f} |" if "psnr_ci" in r else gap
-            lines.append(f"| {label} | {r[a]:.3f} |{ci if band else ''} {r[b]:.4f} |")
+            lines.append(f"| {label} | {r[a]:.3f} |{ci} {r[b]:.4f} |")
     for name in missing:
         lines.append(f"| {name} | missing |{' |' if band else ''} missing |")
     return "\n".join(lines)
