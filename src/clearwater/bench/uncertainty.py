@@ -36,9 +36,6 @@ class Interval:
     #: share of the resamples whose mean is above 0 (meaningful for differences)
     above_zero: float
 
-    def __str__(self) -> str:
-        return f"{self.mean:+.3f} [{self.low:+.3f}, {self.high:+.3f}]"
-
 
 def _check(values: np.ndarray, name: str) -> np.ndarray:
     v = np.asarray(values, dtype=np.float64)
@@ -62,9 +59,8 @@ def _resampled_means(v: np.ndarray, groups: Sequence[int] | None, resamples: int
     sums = np.bincount(label, weights=v, minlength=k)
     counts = np.bincount(label, minlength=k).astype(np.float64)
     # Each resample draws k scenes with replacement; its mean is over all their images.
-    draws = np.zeros((resamples, k))
-    picks = rng.integers(0, k, size=(resamples, k))
-    np.add.at(draws, (np.repeat(np.arange(resamples), k), picks.ravel()), 1.0)
+    picks = rng.integers(0, k, size=(resamples, k)) + k * np.arange(resamples)[:, None]
+    draws = np.bincount(picks.ravel(), minlength=resamples * k).reshape(resamples, k).astype(np.float64)
     return (draws @ sums) / (draws @ counts)
 
 
