@@ -7,7 +7,7 @@ Each of R, G, B is stretched independently by an affine map so that ``s1`` perce
 its pixels saturate to 0 and ``s2`` percent to 255 (the paper's RGB mode; the limits
 are its order statistics, see :mod:`clearwater.ops.histogram_stretch`). The paper
 leaves s1 and s2 to the user (its demo lets them range over 0..100); we use 1 % each,
-the defaults of the authors' IPOL demo (Smin = Smax = 1). Smaller values score higher
+the defaults of the authors' IPOL demo (Smin = Smax = 1). A little less scores higher
 against the paired references here (s1 = s2 = 0.5 %: 21.19 dB on uieb_t90_subset and
 21.49 dB on lsui_test_sample, against 20.95 and 21.06 at 1 %), which matches the
 figures "about 21.2 and 21.5 dB" that the project's targets quote; the registry keeps
