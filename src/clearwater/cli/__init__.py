@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import typer
 
-from . import bag, bench, demo, enhance, metrics, methods, speed, synth, video
+from . import bag, bench, demo, enhance, metrics, methods, speed, synth, train, video
 
 app = typer.Typer(
     name="clearwater",
@@ -35,7 +35,7 @@ def _root(
     """Underwater robot image enhancement: enhance, measure, compare, stream."""
 
 
-for _module in (enhance, methods, speed, demo, metrics, bench, synth, video, bag):
+for _module in (enhance, methods, speed, demo, metrics, bench, synth, video, bag, train):
     _module.register(app)
 
 

@@ -54,6 +54,9 @@ class Param:
     low: float | None = None
     high: float | None = None
     choices: tuple[str, ...] | None = None
+    #: A further check of a ``str`` value (for example that a file can be used): it
+    #: returns the value or raises ValueError with a message that names the problem.
+    validate: Callable[[str], str] | None = None
 
     def parse(self, text: str) -> Any:
         """Parse a command-line string (``--set name=TEXT``) into a checked value."""
@@ -95,7 +98,7 @@ class Param:
         value = str(value)
         if self.choices is not None and value not in self.choices:
             raise ValueError(f"parameter {self.name!r}: got {value!r}; " + close_matches(value, self.choices))
-        return value
+        return self.validate(value) if self.validate is not None else value
 
     def describe(self) -> str:
         rng = ""

@@ -132,6 +132,7 @@ def render_underwater(
     seed: int = 0,
     fov_deg: float = 70.0,
     exposure: float | None = None,
+    lamps: tuple[Lamp, ...] | None = None,
 ) -> np.ndarray:
     """Render how a clean scene looks through water (see the module docstring for the model).
 
@@ -157,6 +158,9 @@ def render_underwater(
     exposure : float, optional
         Gain from radiance to sensor scale (1 = full scale at radiance 1). Default:
         automatic, the 99.5th percentile of the radiance maps to :data:`EXPOSURE_TARGET`.
+    lamps : tuple of Lamp, optional
+        Lamps to light the scene with instead of the set-up named by ``light`` (an empty
+        tuple is ambient light, as ``light="none"``).
 
     Returns
     -------
@@ -189,7 +193,11 @@ def render_underwater(
     points = rays * depth[..., None]
     refl = srgb_to_linear(to_float(clean_rgb, np.float64))
     t_direct = np.exp(-c * depth[..., None])
-    lamps = LIGHTS[light]
+    if lamps is None:
+        lamps = LIGHTS[light]
+    elif not all(isinstance(lp, Lamp) for lp in lamps):
+        raise ValueError("lamps must be a tuple of clearwater.synth.render.Lamp")
+    lamps = tuple(lamps)
 
     if lamps:
         normals = surface_normals(points)
