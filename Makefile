@@ -6,7 +6,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test venv bench clean
+.PHONY: demo test venv bench clean train
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -23,6 +23,12 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
+
+# Retrain the learned method's built-in weights (seeded; PyTorch comes with the test extra).
+DATASETS ?= ../shared/datasets
+train: $(STAMP)
+	$(BIN)/clearwater train $(DATASETS)/uieb_train $(DATASETS)/lsui_train --seed 0 --epochs 36 --renders 1.6 \
+		-o src/clearwater/nn/clearwater_net.npz --manifest src/clearwater/nn/clearwater_net.json
 
 bench: $(STAMP)
 	for f in benchmarks/bench_*.py; do echo "== $$f"; $(BIN)/python $$f || exit 1; done

@@ -2,8 +2,10 @@
 
 1. Find the pairs and split them by a hash of their names (:func:`~clearwater.train.data.split_pairs`).
 2. Build the examples: every pair at ``size`` px, plus renders of its reference
-   through random lamp-lit and evenly lit water (:func:`~clearwater.train.data.build_examples`).
-3. Train (:func:`~clearwater.train.fit.fit`), from scratch or from given weights.
+   through random lamp-lit and evenly lit water (:func:`~clearwater.train.data.build_examples`),
+   for both sides of the split.
+3. Train (:func:`~clearwater.train.fit.fit`), from scratch or from given weights,
+   logging the PSNR of the held-out examples after every epoch.
 4. Score the held-out split at full resolution with the numpy method itself, against
    the raw input.
 5. Write the weights with their metadata, and a manifest of every file that trained
@@ -111,10 +113,12 @@ def train(
     def stage(name: str):
         return (lambda done, total, *_: progress(name, done, total)) if progress else None
 
-    examples = build_examples(train_pairs, size=recipe.size, renders_per_pair=recipe.renders_per_pair,
-                              lamp_share=recipe.lamp_share, seed=recipe.config.seed, weights=SOURCE_WEIGHTS,
-                              progress=stage("examples"))
-    weights, history = fit(examples, recipe.config, init=init_weights, progress=stage("training"), log=log)
+    build = dict(size=recipe.size, renders_per_pair=recipe.renders_per_pair, lamp_share=recipe.lamp_share)
+    examples = build_examples(train_pairs, seed=recipe.config.seed, weights=SOURCE_WEIGHTS, progress=stage("examples"),
+                              **build)
+    val_examples = build_examples(val_pairs, seed=recipe.config.seed + 1, **build) if val_pairs else None
+    weights, history = fit(examples, recipe.config, val=val_examples, init=init_weights, progress=stage("training"),
+                           log=log)
     meta = {
         "recipe": {**asdict(recipe), "config": asdict(recipe.config)},
         "folders": [Path(f).name for f in folders],
