@@ -250,7 +250,7 @@ def bench_bag(frames: int, methods: list[str]) -> None:
         for m in methods:
             dst = Path(tmp) / f"out_{m}.bag"
             t0 = time.perf_counter()
-            summary = process_bag(src, dst, topic="/cam/image_raw", method=m)
+            summary = process_bag(src, dst, topics=["/cam/image_raw"], method=m)
             dt = time.perf_counter() - t0
             print(f"  --method {m:24s} {summary.frames_enhanced / dt:6.1f} frames/s  ({dt:.2f} s)")
             dst.unlink()

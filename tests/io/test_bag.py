@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 from pathlib import Path
 
@@ -106,8 +107,8 @@ def test_bag_copies_every_message_and_adds_enhanced_topic(tmp_path, kind):
     make_bag(src, kind, frames)
     dst = tmp_path / ("out.bag" if kind == "ros1" else "out_bag")
     method = _stats_method()
-    summary = process_bag(src, dst, topic=TOPIC, method=method, smoothing=False)
-    assert summary.out_topic == "/cam/image_enhanced" and summary.frames_enhanced == 4
+    summary = process_bag(src, dst, topics=[TOPIC], method=method, smoothing=False)
+    assert [t.out_topic for t in summary.topics] == ["/cam/image_enhanced"] and summary.frames_enhanced == 4
     assert summary.messages_copied == 8 and summary.kind == kind
     before, after = _read(src, kind), _read(dst, kind)
     assert set(after) == {TOPIC, "/note", "/cam/image_enhanced"}
@@ -125,7 +126,7 @@ def test_bag_smoothing_follows_the_stream_layer_with_header_stamps(tmp_path):
     src, dst = tmp_path / "in.bag", tmp_path / "out.bag"
     make_bag(src, "ros1", frames)
     method = _stats_method()
-    process_bag(src, dst, topic=TOPIC, method=method, time_constant=0.2)
+    process_bag(src, dst, topics=[TOPIC], method=method, time_constant=0.2)
     stream = StreamEnhancer(method, time_constant=0.2)
     expected = [stream.process(f, 100 + i * 0.05) for i, f in enumerate(frames)]
     got = [_image(m) for _, _, m in _read(dst, "ros1")["/cam/image_enhanced"]]
@@ -140,8 +141,8 @@ def test_bag_compressed_png_topic_gives_compressed_enhanced_topic(tmp_path, kind
     make_bag(src, kind, frames, compressed=True)
     dst = tmp_path / ("out.bag" if kind == "ros1" else "out_bag")
     method = _stats_method()
-    summary = process_bag(src, dst, topic=TOPIC + "/compressed", method=method, smoothing=False)
-    assert summary.out_topic == "/cam/image_enhanced/compressed"
+    summary = process_bag(src, dst, topics=[TOPIC + "/compressed"], method=method, smoothing=False)
+    assert [t.out_topic for t in summary.topics] == ["/cam/image_enhanced/compressed"]
     outs = _read(dst, kind)["/cam/image_enhanced/compressed"]
     assert len(outs) == 2
     for (_, _, m), frame in zip(outs, frames):
@@ -155,7 +156,7 @@ def test_bag_refuses_an_existing_output(tmp_path):
     make_bag(src, "ros1", _frames(1))
     dst.write_bytes(b"keep me")
     with pytest.raises(FileExistsError, match="out.bag"):
-        process_bag(src, dst, topic=TOPIC, method="identity")
+        process_bag(src, dst, topics=[TOPIC], method="identity")
     assert dst.read_bytes() == b"keep me"
 
 
@@ -165,7 +166,7 @@ def test_bag_corrupt_input_raises_and_leaves_no_output(tmp_path):
     data = src.read_bytes()
     src.write_bytes(data[: len(data) // 2])  # truncated mid-recording
     with pytest.raises(BagError, match="in.bag"):
-        process_bag(src, dst, topic=TOPIC, method="identity")
+        process_bag(src, dst, topics=[TOPIC], method="identity")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["in.bag"]
 
 
@@ -173,7 +174,7 @@ def test_bag_garbage_input_raises_bag_error(tmp_path):
     src, dst = tmp_path / "in.bag", tmp_path / "out.bag"
     src.write_bytes(b"#ROSBAG V2.0\n" + bytes(range(256)) * 4)
     with pytest.raises(BagError, match="in.bag"):
-        process_bag(src, dst, topic=TOPIC, method="identity")
+        process_bag(src, dst, topics=[TOPIC], method="identity")
     assert not dst.exists()
 
 
@@ -181,9 +182,9 @@ def test_bag_missing_topic_lists_the_image_topics(tmp_path):
     src = tmp_path / "in.bag"
     make_bag(src, "ros1", _frames(1))
     with pytest.raises(BagError, match=r"/cam/image_raw"):
-        process_bag(src, tmp_path / "out.bag", topic="/nope/image_raw", method="identity")
+        process_bag(src, tmp_path / "out.bag", topics=["/nope/image_raw"], method="identity")
     with pytest.raises(BagError, match="std_msgs/msg/String"):
-        process_bag(src, tmp_path / "out.bag", topic="/note", method="identity")
+        process_bag(src, tmp_path / "out.bag", topics=["/note"], method="identity")
     assert not (tmp_path / "out.bag").exists()
 
 
@@ -191,7 +192,7 @@ def test_bag_unknown_method_parameter_fails_before_writing(tmp_path):
     src = tmp_path / "in.bag"
     make_bag(src, "ros1", _frames(1))
     with pytest.raises(ValueError, match="no parameter 'bogus'"):
-        process_bag(src, tmp_path / "out.bag", topic=TOPIC, method="identity", params={"bogus": 1.0})
+        process_bag(src, tmp_path / "out.bag", topics=[TOPIC], method="identity", params={"bogus": 1.0})
     assert not (tmp_path / "out.bag").exists()
 
 
@@ -201,7 +202,7 @@ def test_bag_ros1_output_is_read_by_debian_rosbag(tmp_path):
         pytest.skip("Debian's python3-rosbag is not installed")
     src, dst = tmp_path / "in.bag", tmp_path / "out.bag"
     make_bag(src, "ros1", _frames(3))
-    process_bag(src, dst, topic=TOPIC, method="identity")
+    process_bag(src, dst, topics=[TOPIC], method="identity")
     script = (
         "import sys, rosbag\n"
         "b = rosbag.Bag(sys.argv[1])\n"
@@ -215,3 +216,167 @@ def test_bag_ros1_output_is_read_by_debian_rosbag(tmp_path):
     run = subprocess.run(["/usr/bin/python3", "-c", script, str(dst)], capture_output=True, text=True, timeout=60)
     assert run.returncode == 0, run.stderr
     assert run.stdout.strip() == "[('/cam/image_enhanced', 3), ('/cam/image_raw', 3), ('/note', 3)]"
+
+
+CAMERAS = ("/rov/left/image_raw", "/rov/right/image_raw/compressed", "/rov/down/image_mono")
+
+
+def make_camera_bag(path: Path, kind: str, streams: dict[str, list[np.ndarray]]) -> None:
+    """Several cameras, interleaved in time (``.../compressed`` topics as PNG), plus /note."""
+    from rosbags.rosbag1 import Writer as W1
+    from rosbags.rosbag2 import StoragePlugin, Writer as W2
+
+    ts = get_typestore(Stores.ROS1_NOETIC if kind == "ros1" else Stores.ROS2_HUMBLE)
+    T = ts.types
+    if kind == "ros1":
+        writer, ser = W1(path), ts.serialize_ros1
+    else:
+        plugin = StoragePlugin.MCAP if kind == "ros2-mcap" else StoragePlugin.SQLITE3
+        writer, ser = W2(path, version=9, storage_plugin=plugin), ts.serialize_cdr
+    with writer:
+        conns = {}
+        for topic in streams:
+            msgtype = "sensor_msgs/msg/CompressedImage" if topic.endswith("/compressed") else "sensor_msgs/msg/Image"
+            conns[topic] = (writer.add_connection(topic, msgtype, typestore=ts), msgtype)
+        note = writer.add_connection("/note", "std_msgs/msg/String", typestore=ts)
+        for i in range(max(len(f) for f in streams.values())):
+            for k, (topic, frames) in enumerate(streams.items()):
+                if i >= len(frames):
+                    continue
+                f = frames[i]
+                t_ns = 100 * 10**9 + i * 50_000_000 + k * 1_000_000
+                stamp = T["builtin_interfaces/msg/Time"](sec=t_ns // 10**9, nanosec=t_ns % 10**9)
+                hdr = T["std_msgs/msg/Header"](**({"seq": i} if kind == "ros1" else {}), stamp=stamp, frame_id=topic)
+                conn, msgtype = conns[topic]
+                if msgtype.endswith("CompressedImage"):
+                    msg = T[msgtype](header=hdr, format="png", data=cv2.imencode(".png", f[:, :, ::-1])[1].reshape(-1))
+                else:
+                    msg = T[msgtype](header=hdr, height=f.shape[0], width=f.shape[1], encoding="bgr8", is_bigendian=0,
+                                     step=f.shape[1] * 3, data=np.ascontiguousarray(f[:, :, ::-1]).reshape(-1))
+                writer.write(conn, t_ns + 7_000, ser(msg, msgtype))
+            writer.write(note, 100 * 10**9 + i * 50_000_000 + 900, ser(T["std_msgs/msg/String"](data=f"{i}"),
+                                                                         "std_msgs/msg/String"))
+
+
+def _decoded(msg) -> np.ndarray:
+    if hasattr(msg, "format"):
+        return cv2.imdecode(np.asarray(msg.data), cv2.IMREAD_COLOR)[:, :, ::-1]
+    return _image(msg)
+
+
+def _camera_frames(n: int) -> dict[str, list[np.ndarray]]:
+    """Three cameras at different brightness, so a shared smoothing state would show."""
+    frames = _frames(n)
+    return {topic: [np.clip(f.astype(int) * (k + 1) // 3 + 20 * k, 0, 255).astype(np.uint8) for f in frames]
+            for k, topic in enumerate(CAMERAS)}
+
+
+@pytest.mark.parametrize("kind", ["ros2-sqlite3", "ros2-mcap"])
+def test_ros2_folder_named_dot_bag_is_read_as_ros2(tmp_path, kind):
+    src = tmp_path / "run1.bag"  # what `ros2 bag record -o run1.bag` makes
+    make_bag(src, kind, _frames(3))
+    dst = tmp_path / "run1_enhanced.bag"
+    summary = process_bag(src, dst, method="identity")
+    assert summary.kind == kind and summary.frames_enhanced == 3
+    assert dst.is_dir() and (dst / "metadata.yaml").is_file()
+    link = tmp_path / "out_link"
+    link.symlink_to(dst, target_is_directory=True)
+    got = _read(link, kind)
+    assert set(got) == {TOPIC, "/note", "/cam/image_enhanced"} and len(got["/cam/image_enhanced"]) == 3
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out_link", "run1.bag", "run1_enhanced.bag"]
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_three_cameras_without_topics_each_smoothed_on_its_own(tmp_path, kind):
+    streams = _camera_frames(4)
+    src, dst = tmp_path / _name(kind), tmp_path / ("out.bag" if kind == "ros1" else "out_bag")
+    make_camera_bag(src, kind, streams)
+    method = _stats_method()
+    summary = process_bag(src, dst, method=method, time_constant=0.5)
+    expected_names = {"/rov/left/image_raw": "/rov/left/image_enhanced",
+                      "/rov/right/image_raw/compressed": "/rov/right/image_enhanced/compressed",
+                      "/rov/down/image_mono": "/rov/down/image_mono_enhanced"}
+    assert {t.topic: t.out_topic for t in summary.topics} == expected_names
+    assert summary.frames_enhanced == 12 and summary.messages_copied == 16
+    got = _read(dst, kind)
+    assert set(got) == set(CAMERAS) | set(expected_names.values()) | {"/note"}
+    for k, topic in enumerate(CAMERAS):
+        stream = StreamEnhancer(method, time_constant=0.5)  # one state per camera
+        expected = [stream.process(f, 100 + i * 0.05 + k * 0.001) for i, f in enumerate(streams[topic])]
+        outs = [_decoded(m) for _, _, m in got[expected_names[topic]]]
+        for g, e in zip(outs, expected, strict=True):
+            np.testing.assert_array_equal(g, e)
+
+
+def test_repeated_topics_enhance_only_those(tmp_path):
+    src, dst = tmp_path / "in.bag", tmp_path / "out.bag"
+    make_camera_bag(src, "ros1", _camera_frames(2))
+    summary = process_bag(src, dst, topics=[CAMERAS[2], CAMERAS[0]], method="identity")
+    assert [(t.topic, t.out_topic) for t in summary.topics] == [
+        (CAMERAS[2], "/rov/down/image_mono_enhanced"), (CAMERAS[0], "/rov/left/image_enhanced")]
+    assert set(_read(dst, "ros1")) == set(CAMERAS) | {"/note", "/rov/down/image_mono_enhanced",
+                                                      "/rov/left/image_enhanced"}
+
+
+def test_two_inputs_for_one_output_are_refused_before_writing(tmp_path):
+    src, dst = tmp_path / "in.bag", tmp_path / "out.bag"
+    make_camera_bag(src, "ros1", {"/cam/image_raw": _frames(1), "/cam/image": _frames(1)})
+    with pytest.raises(BagError, match=r"'/cam/image'.*'/cam/image_raw'.*'/cam/image_enhanced'"):
+        process_bag(src, dst, method="identity")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["in.bag"]
+
+
+def test_an_output_topic_already_in_the_bag_is_refused(tmp_path):
+    src, dst = tmp_path / "in.bag", tmp_path / "out.bag"
+    make_camera_bag(src, "ros1", {"/cam/image_raw": _frames(1), "/cam/image_enhanced": _frames(1)})
+    with pytest.raises(BagError, match=r"'/cam/image_enhanced' for '/cam/image_raw' is already in bag"):
+        process_bag(src, dst, topics=["/cam/image_raw"], method="identity")
+    with pytest.raises(BagError, match="already in bag"):  # without topics: the same collision
+        process_bag(src, dst, method="identity")
+    with pytest.raises(BagError, match="out_topic '/x' names one output topic"):
+        process_bag(src, dst, topics=["/cam/image_raw", "/cam/image_enhanced"], out_topic="/x", method="identity")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["in.bag"]
+
+
+def test_bag_topics_lists_the_mapping_without_writing(tmp_path):
+    from clearwater.io.bag import bag_topics
+
+    src = tmp_path / "in.bag"
+    make_camera_bag(src, "ros1", _camera_frames(1))
+    assert bag_topics(src) == {"/rov/down/image_mono": "/rov/down/image_mono_enhanced",
+                               "/rov/left/image_raw": "/rov/left/image_enhanced",
+                               "/rov/right/image_raw/compressed": "/rov/right/image_enhanced/compressed"}
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["in.bag"]
+
+
+def test_a_missing_output_folder_is_a_bag_error_naming_it(tmp_path):
+    src = tmp_path / "in.bag"
+    make_bag(src, "ros1", _frames(1))
+    with pytest.raises(BagError, match=r"output folder .*nowhere does not exist"):
+        process_bag(src, tmp_path / "nowhere" / "out.bag", method="identity")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["in.bag"]
+
+
+def _dead_pid() -> int:
+    proc = subprocess.Popen(["true"])
+    proc.wait()
+    return proc.pid
+
+
+def test_stale_partials_of_dead_runs_are_removed_and_live_ones_kept(tmp_path):
+    from clearwater.io.bag import remove_stale_partials
+
+    src, dst = tmp_path / "in.bag", tmp_path / "out.bag"
+    make_bag(src, "ros1", _frames(2))
+    dead = tmp_path / f".out.bag.partial-{_dead_pid()}"
+    process_bag(src, tmp_path / "scratch.bag", method="identity")
+    dead.mkdir()
+    (tmp_path / "scratch.bag").rename(dead / "out.bag")  # what a SIGKILL mid-write leaves
+    live = tmp_path / f".out.bag.partial-{os.getppid()}"
+    (live / "out.bag").mkdir(parents=True)
+    foreign = tmp_path / f".other.partial-{_dead_pid()}"
+    (foreign / "not-ours.txt").parent.mkdir()
+    (foreign / "not-ours.txt").write_text("x")
+    assert remove_stale_partials(dst) == [dead]
+    assert not dead.exists() and live.is_dir() and foreign.is_dir()
+    assert remove_stale_partials(dst) == []

@@ -155,11 +155,15 @@ def test_throttle_lets_one_through_per_period_and_counts_the_rest():
     [
         ("/cam/image_raw", "/cam/image_enhanced"),
         ("/rov/front/image_raw/compressed", "/rov/front/image_enhanced/compressed"),
-        ("image_raw", "/image_enhanced"),
+        ("image_raw", "image_enhanced"),
         ("/image_raw", "/image_enhanced"),
+        ("/cam/image_rect", "/cam/image_rect_enhanced"),
+        ("/rov/down/mono", "/rov/down/mono_enhanced"),
+        ("/cam/image_color/compressed", "/cam/image_color_enhanced/compressed"),
+        ("/cam/image_raw_left", "/cam/image_raw_left_enhanced"),
     ],
 )
-def test_enhanced_topic_for_uses_the_inputs_namespace(topic, expected):
+def test_enhanced_topic_for_follows_image_transport_names(topic, expected):
     assert enhanced_topic_for(topic) == expected
 
 

@@ -82,17 +82,19 @@ def stamp_seconds(stamp: Any) -> float:
 
 
 def enhanced_topic_for(topic: str) -> str:
-    """Default enhanced topic beside ``topic``: its namespace + ``image_enhanced``.
+    """The enhanced topic beside ``topic``, named as ``image_transport`` names topics.
 
-    ``/cam/image_raw`` -> ``/cam/image_enhanced``; for an ``image_transport`` compressed
-    topic the base topic's namespace is used: ``/cam/image_raw/compressed`` ->
-    ``/cam/image_enhanced/compressed``.
+    ``/cam/image_raw`` -> ``/cam/image_enhanced``; any other ``/cam/X`` ->
+    ``/cam/X_enhanced`` (``/cam/image_rect`` -> ``/cam/image_rect_enhanced``). A
+    compressed transport topic keeps its ``/compressed`` and the rule applies to its base
+    topic: ``/cam/image_raw/compressed`` -> ``/cam/image_enhanced/compressed``.
     """
     base, suffix = topic.rstrip("/"), ""
     if base.endswith("/compressed"):
         base, suffix = base[: -len("/compressed")], "/compressed"
-    ns = base.rsplit("/", 1)[0] if "/" in base else ""
-    return f"{ns}/image_enhanced{suffix}"
+    ns, _, name = base.rpartition("/")
+    name = "image_enhanced" if name == "image_raw" else f"{name}_enhanced"
+    return f"{ns}/{name}{suffix}" if ns or base.startswith("/") else f"{name}{suffix}"
 
 
 class EnhancerCore:
