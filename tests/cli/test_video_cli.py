@@ -8,6 +8,7 @@ import socket
 import subprocess
 import sys
 import time
+import urllib.error
 import urllib.request
 from fractions import Fraction
 from pathlib import Path
@@ -137,6 +138,42 @@ def test_live_command_serves_figures_until_the_file_ends(tmp_path):
     assert proc.returncode == 0, err
     assert "frames in 36" in out
     assert f"127.0.0.1:{port}" in err
+
+
+def test_live_command_allow_host_accepts_the_names_given_and_refuses_others(tmp_path):
+    src = tmp_path / "in.mp4"
+    _clip(src, frames=36, audio=False)
+    port = _free_port()
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "clearwater", "live", "--source", str(src), "--serve", f"127.0.0.1:{port}",
+         "--method", "identity", "--allow-host", "rov.local", "--allow-host", "10.1.2.3:8080", "--duration", "20"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+
+    def status(host: str) -> int:
+        req = urllib.request.Request(f"http://127.0.0.1:{port}/stats.json", headers={"Host": host})
+        try:
+            with urllib.request.urlopen(req, timeout=2) as r:
+                return r.status
+        except urllib.error.HTTPError as exc:
+            return exc.code
+
+    try:
+        deadline = time.monotonic() + 30
+        first = None
+        while time.monotonic() < deadline and first is None:
+            try:
+                first = status(f"localhost:{port}")
+            except OSError:
+                time.sleep(0.2)
+        assert first == 200
+        assert status(f"rov.local:{port}") == 200 and status("10.1.2.3:8080") == 200
+        assert status(f"evil.example:{port}") == 403 and status(f"10.1.2.3:{port}") == 403
+    finally:
+        proc.terminate()
+        proc.communicate(timeout=30)
+    result = runner.invoke(app, ["live", "--source", str(src), "--allow-host", "a/b", "--method", "identity"])
+    assert result.exit_code == 2 and "--allow-host" in _text(result) and "a/b" in _text(result)
 
 
 def test_live_command_names_a_bad_source(tmp_path):

@@ -3,6 +3,11 @@
 from __future__ import annotations
 
 import json
+import logging
+import shutil
+import socket
+import struct
+import subprocess
 import threading
 import time
 import urllib.error
@@ -161,3 +166,142 @@ def test_slow_processing_drops_frames_instead_of_queueing(tmp_path):
     # no backlog: a frame waits at most for the one being processed
     lat, proc = live.timings()
     assert max(l - p for l, p in zip(lat, proc)) <= max(proc) + 0.05
+
+
+def _get(port: int, path: str, host: str | None, timeout: float = 10.0) -> tuple[int, bytes]:
+    """A GET over a raw socket, with the Host header as given (None: no Host header)."""
+    with socket.create_connection(("127.0.0.1", port), timeout=timeout) as s:
+        head = f"GET {path} HTTP/1.1\r\n" + (f"Host: {host}\r\n" if host is not None else "") + "Connection: close\r\n\r\n"
+        s.sendall(head.encode())
+        data = b""
+        while True:
+            chunk = s.recv(65536)
+            if not chunk:
+                break
+            data += chunk
+    status = int(data.split(b" ", 2)[1])
+    return status, data.split(b"\r\n\r\n", 1)[1]
+
+
+@pytest.fixture
+def live_server(tmp_path):
+    clip = tmp_path / "c.mp4"
+    _clip(clip, frames=30, rate=30)
+    live = LiveEnhancer(str(clip), method="identity")
+    servers = []
+
+    def start(**kw):
+        server = serve_live(live, "127.0.0.1", 0, **kw)
+        servers.append(server)
+        return server
+
+    yield start
+    for server in servers:
+        server.close()
+    live.stop()
+
+
+def _drop(port: int, path: str, *, read: bool, reset: bool) -> None:
+    """A client that asks for ``path``, maybe reads a bit of the answer, and goes away."""
+    s = socket.create_connection(("127.0.0.1", port), timeout=10)
+    s.sendall(f"GET {path} HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n\r\n".encode())
+    if read:
+        got = b""
+        while b"\r\n\r\n" not in got:
+            got += s.recv(4096)
+    if reset:  # as a closed browser tab or a killed curl: a reset instead of an orderly close
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, struct.pack("ii", 1, 0))
+    s.close()
+
+
+def test_client_disconnects_log_one_debug_line_and_no_traceback(live_server, capfd, caplog):
+    caplog.set_level(logging.DEBUG, logger="clearwater.stream.live")
+    server = live_server()
+    port = server.server_address[1]
+    with urllib.request.urlopen(server.url + "enhanced.jpg", timeout=10):  # frames are flowing
+        pass
+    drops = [(path, read, reset) for path in ("/enhanced.mjpg", "/raw.jpg", "/", "/stats.json")
+             for read in (False, True) for reset in (True, False)]
+    for path, read, reset in drops:
+        _drop(port, path, read=read, reset=reset)
+        time.sleep(0.1)
+    time.sleep(1.0)  # the MJPEG handlers notice at their next frame
+    with urllib.request.urlopen(server.url + "stats.json", timeout=10) as r:  # still serving
+        assert json.load(r)["frames_out"] >= 1
+    err = capfd.readouterr().err
+    assert "Traceback" not in err and "Exception occurred" not in err, err[:2000]
+    lines = [r for r in caplog.records if "disconnected" in r.getMessage()]
+    assert lines, "no disconnect was noticed at all"
+    assert all(r.levelno == logging.DEBUG and "\n" not in r.getMessage() and r.exc_info is None for r in lines)
+
+
+@pytest.mark.parametrize("host", ["evil.example:{port}", "127.0.0.1:1", "localhost.evil.example:{port}", None])
+def test_a_wrong_host_header_is_refused(live_server, host):
+    server = live_server()
+    port = server.server_address[1]
+    status, body = _get(port, "/stats.json", None if host is None else host.format(port=port))
+    assert status == 403 and b"Host" in body
+
+
+@pytest.mark.parametrize("host", ["127.0.0.1:{port}", "localhost:{port}", "LOCALHOST:{port}"])
+def test_the_bound_address_and_localhost_are_accepted(live_server, host):
+    server = live_server()
+    port = server.server_address[1]
+    status, body = _get(port, "/stats.json", host.format(port=port))
+    assert status == 200 and json.loads(body)["method"] == "identity"
+
+
+def test_allow_host_names_more_hosts(live_server):
+    server = live_server(allow_hosts=["rov.local", "10.0.0.5:8080"])
+    port = server.server_address[1]
+    assert _get(port, "/stats.json", f"rov.local:{port}")[0] == 200
+    assert _get(port, "/stats.json", "10.0.0.5:8080")[0] == 200
+    assert _get(port, "/stats.json", f"10.0.0.5:{port}")[0] == 403
+    assert _get(port, "/stats.json", f"other.local:{port}")[0] == 403
+
+
+def test_listen_backlog_is_at_least_64(live_server):
+    server = live_server()
+    port = server.server_address[1]
+    if shutil.which("ss") is None:
+        pytest.skip("no ss to read the backlog of the listening socket")
+    run = subprocess.run(["ss", "-ltnH", f"sport = :{port}"], capture_output=True, text=True, timeout=10)
+    rows = [line.split() for line in run.stdout.splitlines() if line.strip()]
+    assert rows, run.stdout + run.stderr
+    assert int(rows[0][2]) >= 64  # Send-Q of a listening socket is its backlog
+
+
+def test_half_open_clients_are_closed_after_the_timeout_and_threads_stay_bounded(live_server):
+    server = live_server(timeout=1.0, max_connections=8)
+    port = server.server_address[1]
+    peak, sampling = [0], threading.Event()
+
+    def sample():
+        while not sampling.is_set():
+            peak[0] = max(peak[0], threading.active_count())
+            time.sleep(0.005)
+
+    sampler = threading.Thread(target=sample)
+    sampler.start()
+    before = threading.active_count()
+    idle = [socket.create_connection(("127.0.0.1", port), timeout=10) for _ in range(40)]  # send nothing
+    try:
+        time.sleep(0.3)
+        status, body = _get(port, "/stats.json", f"127.0.0.1:{port}")
+        assert status == 503 and b"8 connections" in body
+        start = time.monotonic()
+        answers = [s.recv(4096) for s in idle]
+        assert time.monotonic() - start < 5
+        assert all(a == b"" or a.startswith(b"HTTP/1.1 503 ") for a in answers)
+        assert sum(a == b"" for a in answers) >= 8  # held until the timeout, then closed by the server
+        deadline = time.monotonic() + 5
+        while time.monotonic() < deadline and threading.active_count() > before:
+            time.sleep(0.05)
+        assert threading.active_count() <= before
+        assert _get(port, "/stats.json", f"127.0.0.1:{port}")[0] == 200  # room again
+    finally:
+        sampling.set()
+        sampler.join()
+        for s in idle:
+            s.close()
+    assert peak[0] <= before + 8

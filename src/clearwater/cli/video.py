@@ -126,6 +126,7 @@ def register(app: typer.Typer) -> None:
     def live_cmd(
         source: str = typer.Option(..., "--source", help="Camera index (0, 1...), a video file (played at its own rate) or a stream URL."),
         serve: str = typer.Option("127.0.0.1:8080", "--serve", help="HOST:PORT for the page (localhost by default)."),
+        allow_host: list[str] = typer.Option([], "--allow-host", help="Another name the page may be reached by, NAME or NAME:PORT (repeatable; the bound address and localhost always are)."),
         method: str = typer.Option(DEFAULT_METHOD, "--method", "-m", callback=_check_method, help="Method name (see `clearwater methods`)."),
         sets: list[str] = typer.Option([], "--set", help="Method parameter KEY=VALUE (repeatable)."),
         no_smoothing: bool = typer.Option(False, "--no-smoothing", help="Each frame with its own statistics."),
@@ -136,20 +137,25 @@ def register(app: typer.Typer) -> None:
         """Enhance a live source and serve the raw and enhanced views with live figures."""
         import time
 
-        from ..stream.live import LiveEnhancer, SourceError, parse_address, serve_live
+        from ..stream.live import LiveEnhancer, SourceError, parse_allow_host, parse_address, serve_live
 
         params = _method_and_params(method, sets)
         try:
             host, port = parse_address(serve)
         except ValueError as exc:
             raise typer.BadParameter(str(exc), param_hint="--serve") from None
+        for name in allow_host:
+            try:
+                parse_allow_host(name, port)
+            except ValueError as exc:
+                raise typer.BadParameter(str(exc), param_hint="--allow-host") from None
         try:
             live = LiveEnhancer(source, method=method, params=params, smoothing=not no_smoothing,
                                 time_constant=time_constant, loop=loop)
         except (SourceError, ValueError) as exc:
             raise fail(str(exc)) from None
         try:
-            server = serve_live(live, host, port)
+            server = serve_live(live, host, port, allow_hosts=allow_host)
         except OSError as exc:
             live.stop()
             raise fail(f"--serve {serve}: cannot listen ({exc.strerror or exc})") from None

@@ -13,6 +13,14 @@ can grow):
    streams the published JPEGs (``multipart/x-mixed-replace``, MJPEG) and the figures
    as JSON.
 
+The server is meant for a trusted network but not defenceless on one: each connection
+has a timeout (a client that sends nothing, or stops reading a stream, is closed
+after it), the number of connections is bounded (beyond it a client gets ``503`` at
+once, without a thread), the listen backlog is 128, and a request whose ``Host``
+header is neither the bound address nor ``localhost`` (with the port), nor a host
+allowed by name, gets ``403``, which closes the DNS-rebinding path to the feed. A
+client that goes away is one debug line on the ``clearwater.stream.live`` logger.
+
 So the latency a viewer sees is the processing time plus at most the wait for the
 processor to finish the frame it was busy with: it never piles up.
 
@@ -25,6 +33,7 @@ the frames captured, published and dropped.
 from __future__ import annotations
 
 import json
+import logging
 import re
 import socket
 import statistics
@@ -35,7 +44,7 @@ from dataclasses import dataclass
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from importlib import resources
 from pathlib import Path
-from typing import Any, Iterator, Mapping
+from typing import Any, Iterator, Mapping, Sequence
 
 import cv2
 import numpy as np
@@ -43,13 +52,23 @@ import numpy as np
 from ..api import DEFAULT_METHOD
 from .enhancer import StreamEnhancer
 
-__all__ = ["LatestFrame", "LiveEnhancer", "LiveServer", "open_source", "parse_address", "serve_live"]
+__all__ = ["LatestFrame", "LiveEnhancer", "LiveServer", "open_source", "parse_address", "parse_allow_host", "serve_live"]
 
 #: Seconds of history behind the frames-per-second figures.
 _RATE_WINDOW = 2.0
 #: Frames of history behind the latency and processing medians.
 _TIMING_WINDOW = 120
 _BOUNDARY = b"clearwater-frame"
+#: Seconds a connection may wait for the client (request, or room to send) before it is closed.
+DEFAULT_TIMEOUT = 10.0
+#: Connections served at once; beyond them a client gets 503.
+DEFAULT_MAX_CONNECTIONS = 32
+#: The listen backlog (the standard library's default of 5 refuses bursts of clients).
+_BACKLOG = 128
+#: Errors that mean the client went away (or stopped reading), not that the server failed.
+_GONE = (BrokenPipeError, ConnectionResetError, ConnectionAbortedError, TimeoutError)
+
+_log = logging.getLogger(__name__)
 
 
 class SourceError(ValueError):
@@ -381,6 +400,10 @@ class _Handler(BaseHTTPRequestHandler):
     server: "LiveServer"
     protocol_version = "HTTP/1.1"
 
+    def setup(self) -> None:
+        self.timeout = self.server.timeout  # applied to the socket by StreamRequestHandler.setup
+        super().setup()
+
     def log_message(self, format: str, *args: Any) -> None:  # quiet: the CLI shows figures instead
         pass
 
@@ -393,6 +416,11 @@ class _Handler(BaseHTTPRequestHandler):
         self.wfile.write(body)
 
     def do_GET(self) -> None:  # noqa: N802 - http.server's name
+        refusal = self.server.refuse_host(self.headers.get("Host"))
+        if refusal is not None:
+            self.close_connection = True
+            self._send(403, refusal.encode(), "text/plain; charset=utf-8")
+            return
         live = self.server.live
         path = self.path.split("?", 1)[0]
         if path in ("/", "/index.html"):
@@ -417,25 +445,22 @@ class _Handler(BaseHTTPRequestHandler):
 
     def _stream(self, raw: bool) -> None:
         live = self.server.live
+        self.close_connection = True
         self.send_response(200)
         self.send_header("Content-Type", f"multipart/x-mixed-replace; boundary={_BOUNDARY.decode()}")
         self.send_header("Cache-Control", "no-store")
         self.send_header("Connection", "close")
         self.end_headers()
         seen = 0
-        try:
-            while not live.stopped and not self.server.closing.is_set():
-                got = live.output.take(after=seen, timeout=0.5)
-                if got is None:
-                    continue
-                seen, pub = got
-                jpeg = pub.raw_jpeg if raw else pub.enhanced_jpeg
-                head = b"--%s\r\nContent-Type: image/jpeg\r\nContent-Length: %d\r\n\r\n" % (_BOUNDARY, len(jpeg))
-                self.wfile.write(head + jpeg + b"\r\n")
-                self.wfile.flush()
-        except (BrokenPipeError, ConnectionResetError):
-            return
-        self.close_connection = True
+        while not live.stopped and not self.server.closing.is_set():
+            got = live.output.take(after=seen, timeout=0.5)
+            if got is None:
+                continue
+            seen, pub = got
+            jpeg = pub.raw_jpeg if raw else pub.enhanced_jpeg
+            head = b"--%s\r\nContent-Type: image/jpeg\r\nContent-Length: %d\r\n\r\n" % (_BOUNDARY, len(jpeg))
+            self.wfile.write(head + jpeg + b"\r\n")  # a client gone or not reading raises here
+            self.wfile.flush()
 
 
 class LiveServer(ThreadingHTTPServer):
@@ -443,28 +468,153 @@ class LiveServer(ThreadingHTTPServer):
 
     Routes: ``/`` (page), ``/raw.mjpg`` and ``/enhanced.mjpg`` (MJPEG streams),
     ``/raw.jpg`` and ``/enhanced.jpg`` (the latest frame), ``/stats.json``.
+
+    Parameters
+    ----------
+    live : LiveEnhancer
+        What to serve.
+    host, port
+        The address to listen on (port 0: any free port).
+    allow_hosts : sequence of str
+        ``Host`` header values accepted beside the bound address and ``localhost``:
+        ``NAME`` (with this server's port) or ``NAME:PORT``.
+    timeout : float
+        Seconds a connection may wait on its client before it is closed.
+    max_connections : int
+        Connections served at once; more get ``503`` straight away.
     """
 
     daemon_threads = True
     allow_reuse_address = True
+    request_queue_size = _BACKLOG
 
-    def __init__(self, live: LiveEnhancer, host: str = "127.0.0.1", port: int = 8080) -> None:
+    def __init__(
+        self,
+        live: LiveEnhancer,
+        host: str = "127.0.0.1",
+        port: int = 8080,
+        *,
+        allow_hosts: Sequence[str] = (),
+        timeout: float = DEFAULT_TIMEOUT,
+        max_connections: int = DEFAULT_MAX_CONNECTIONS,
+    ) -> None:
+        if not float(timeout) > 0:
+            raise ValueError(f"timeout must be positive seconds, got {timeout!r}")
+        if int(max_connections) < 1:
+            raise ValueError(f"max_connections must be at least 1, got {max_connections!r}")
         self.live = live
         self.closing = threading.Event()
+        self.timeout = float(timeout)
+        self.max_connections = int(max_connections)
+        self._active = 0
+        self._active_lock = threading.Lock()
         if ":" in host:
             self.address_family = socket.AF_INET6
         super().__init__((host, port), _Handler)
+        bound_port = self.server_address[1]
+        names = [_host_header(host, bound_port), f"localhost:{bound_port}"]
+        for extra in allow_hosts:
+            names.append(parse_allow_host(extra, bound_port))
+        self.allowed_hosts = tuple(dict.fromkeys(names))
 
     @property
     def url(self) -> str:
         host, port = self.server_address[:2]
-        return f"http://{host}:{port}/"
+        return f"http://{_host_header(host, port)}/"
+
+    def refuse_host(self, header: str | None) -> str | None:
+        """None when ``header`` (a request's ``Host``) names this server, else why not."""
+        allowed = ", ".join(self.allowed_hosts)
+        if not header:
+            return f"forbidden: the request has no Host header (allowed: {allowed})\n"
+        value = header.strip().lower()
+        port = self.server_address[1]
+        if port == 80 and not value.endswith("]") and ":" not in value.rstrip("]"):
+            value = f"{value}:80"  # a browser leaves out the default port
+        if value in self.allowed_hosts:
+            return None
+        return (f"forbidden: Host {header.strip()!r} is not this server (allowed: {allowed}); "
+                "start clearwater live with --allow-host NAME to accept another name\n")
+
+    # -- a bounded number of connection threads ---------------------------------------
+    def process_request(self, request: socket.socket, client_address: Any) -> None:
+        with self._active_lock:
+            full = self._active >= self.max_connections
+            if not full:
+                self._active += 1
+        if full:
+            self._refuse(request)
+            return
+        try:
+            super().process_request(request, client_address)
+        except BaseException:
+            with self._active_lock:
+                self._active -= 1
+            raise
+
+    def process_request_thread(self, request: socket.socket, client_address: Any) -> None:
+        try:
+            super().process_request_thread(request, client_address)
+        finally:
+            with self._active_lock:
+                self._active -= 1
+
+    def _refuse(self, request: socket.socket) -> None:
+        """Answer 503 from the accepting thread, without waiting on the client."""
+        body = f"busy: {self.max_connections} connections are open; try again later\n".encode()
+        head = ("HTTP/1.1 503 Service Unavailable\r\nContent-Type: text/plain; charset=utf-8\r\n"
+                f"Content-Length: {len(body)}\r\nRetry-After: 5\r\nConnection: close\r\n\r\n").encode()
+        try:
+            request.setblocking(False)
+            try:
+                request.recv(65536)  # what the client sent already, so closing does not reset the answer
+            except BlockingIOError:
+                pass
+            request.settimeout(0.5)
+            request.sendall(head + body)
+        except OSError as exc:
+            _log.debug("refused client went away: %s", exc)
+        self.shutdown_request(request)
+
+    def handle_error(self, request: Any, client_address: Any) -> None:
+        """A client that went away is one debug line; anything else is logged with its traceback."""
+        import sys
+
+        exc = sys.exc_info()[1]
+        if isinstance(exc, _GONE):
+            _log.debug("client %s disconnected: %s", client_address[0] if client_address else "?",
+                       f"{type(exc).__name__}: {exc}")
+        else:
+            _log.error("error serving %s", client_address, exc_info=exc)
 
     def close(self) -> None:
         """Stop serving and release the port."""
         self.closing.set()
         self.shutdown()
         self.server_close()
+
+
+def _host_header(host: str, port: int) -> str:
+    """``host:port`` as a client writes it in ``Host`` (IPv6 in brackets), lower case."""
+    host = host.lower()
+    return f"[{host}]:{port}" if ":" in host else f"{host}:{port}"
+
+
+def parse_allow_host(text: str, port: int) -> str:
+    """An ``--allow-host`` value as a ``Host`` header: ``NAME`` gets this server's port."""
+    t = text.strip().lower()
+    if not t or any(c.isspace() or c in "/@?#" for c in t):
+        raise ValueError(f"--allow-host expects NAME or NAME:PORT (e.g. rov.local), got {text!r}")
+    if t.startswith("["):
+        return t if "]:" in t else f"{t}:{port}"
+    if t.count(":") == 1:
+        name, _, p = t.partition(":")
+        if not name or not p.isdigit():
+            raise ValueError(f"--allow-host expects NAME or NAME:PORT (e.g. rov.local), got {text!r}")
+        return t
+    if ":" in t:  # a bare IPv6 address
+        return f"[{t}]:{port}"
+    return f"{t}:{port}"
 
 
 def parse_address(text: str) -> tuple[str, int]:
@@ -484,9 +634,13 @@ def parse_address(text: str) -> tuple[str, int]:
     return host or "127.0.0.1", int(port)
 
 
-def serve_live(live: LiveEnhancer, host: str = "127.0.0.1", port: int = 8080) -> LiveServer:
-    """Start ``live`` and a :class:`LiveServer` for it in a background thread; returns the server."""
-    server = LiveServer(live, host, port)
+def serve_live(live: LiveEnhancer, host: str = "127.0.0.1", port: int = 8080, *, allow_hosts: Sequence[str] = (),
+               timeout: float = DEFAULT_TIMEOUT, max_connections: int = DEFAULT_MAX_CONNECTIONS) -> LiveServer:
+    """Start ``live`` and a :class:`LiveServer` for it in a background thread; returns the server.
+
+    ``allow_hosts``, ``timeout`` and ``max_connections`` are those of :class:`LiveServer`.
+    """
+    server = LiveServer(live, host, port, allow_hosts=allow_hosts, timeout=timeout, max_connections=max_connections)
     live.start()
     threading.Thread(target=server.serve_forever, kwargs={"poll_interval": 0.2}, name="clearwater-http", daemon=True).start()
     return server
