@@ -111,15 +111,19 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
+def _start_live(src, port: int, *args: str) -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, "-m", "clearwater", "live", "--source", str(src), "--serve", f"127.0.0.1:{port}",
+         "--method", "identity", *args],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+
+
 def test_live_command_serves_figures_until_the_file_ends(tmp_path):
     src = tmp_path / "in.mp4"
     _clip(src, frames=36, audio=False)
     port = _free_port()
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "clearwater", "live", "--source", str(src), "--serve", f"127.0.0.1:{port}",
-         "--method", "identity", "--no-loop"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-    )
+    proc = _start_live(src, port, "--no-loop")
     try:
         stats = None
         deadline = time.monotonic() + 30
@@ -144,11 +148,7 @@ def test_live_command_allow_host_accepts_the_names_given_and_refuses_others(tmp_
     src = tmp_path / "in.mp4"
     _clip(src, frames=36, audio=False)
     port = _free_port()
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "clearwater", "live", "--source", str(src), "--serve", f"127.0.0.1:{port}",
-         "--method", "identity", "--allow-host", "rov.local", "--allow-host", "10.1.2.3:8080", "--duration", "20"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-    )
+    proc = _start_live(src, port, "--allow-host", "rov.local", "--allow-host", "10.1.2.3:8080", "--duration", "20")
 
     def status(host: str) -> int:
         req = urllib.request.Request(f"http://127.0.0.1:{port}/stats.json", headers={"Host": host})
