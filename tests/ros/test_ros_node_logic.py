@@ -191,7 +191,7 @@ def test_frame_worker_handles_newest_skips_idle_and_survives_errors():
         entered.set()
         gate.wait(5)
         if msg == "bad":
-            raise MalformedImage("image encoding 'x' is not supported")
+            raise MalformedImage("image encoding 'x' is not supported", kind="unsupported encoding")
         if msg == "boom":
             raise RuntimeError("method failed")
         handled.append(msg)
@@ -209,7 +209,8 @@ def test_frame_worker_handles_newest_skips_idle_and_survives_errors():
         assert _wait(lambda: worker.diag.malformed == 1)
         worker.offer("boom")
         assert _wait(lambda: worker.diag.malformed == 2)
-        assert warnings == ["clearwater: skipping a malformed frame: image encoding 'x' is not supported"]
+        assert warnings == ["clearwater: skipping a malformed frame (unsupported encoding): image encoding 'x' is not supported",
+                            "clearwater: skipping a frame that failed (RuntimeError): method failed"]
         wanted[0] = False
         worker.offer(4)
         assert _wait(lambda: worker.diag.idle == 1)
@@ -219,3 +220,76 @@ def test_frame_worker_handles_newest_skips_idle_and_survives_errors():
     finally:
         worker.stop()
     assert not worker._thread.is_alive()
+
+
+def _malformed_messages() -> dict[str, SimpleNamespace]:
+    """One message per kind of fault, keyed by the kind the converter names."""
+    ok = dict(height=2, width=3, encoding="rgb8", is_bigendian=0, step=9, data=bytes(18))
+    msg = lambda **kw: SimpleNamespace(**{**ok, **kw})  # noqa: E731
+    missing = SimpleNamespace(**{k: v for k, v in ok.items() if k != "step"})
+    return {
+        "unsupported encoding": msg(encoding="yuv9"),
+        "empty size": msg(height=0, data=b""),
+        "short step": msg(step=4),
+        "data not bytes": msg(data=12345),
+        "wrong data size": msg(data=bytes(17)),
+        "missing field": missing,
+        "field not a number": msg(width="three"),
+        "compressed does not decode": SimpleNamespace(format="jpeg", data=b"\xff\xd8 not a jpeg"),
+    }
+
+
+def _image_or_compressed(core: EnhancerCore):
+    def handle(msg):
+        if hasattr(msg, "format"):
+            core.process_compressed(msg, 0.0)
+        else:
+            core.process_image(msg, 0.0)
+    return handle
+
+
+def test_converter_names_the_kind_of_each_fault():
+    from clearwater.ros.image_conv import MalformedImage
+
+    core = EnhancerCore({"method": "identity"})
+    handle = _image_or_compressed(core)
+    for kind, msg in _malformed_messages().items():
+        with pytest.raises(MalformedImage) as info:
+            handle(msg)
+        assert info.value.kind == kind, str(info.value)
+
+
+def test_eight_kinds_of_fault_in_a_second_give_eight_lines_each_naming_its_kind():
+    warnings = []
+    core = EnhancerCore({"method": "identity"})
+    worker = FrameWorker(_image_or_compressed(core), wanted=lambda: True, warn=warnings.append, warn_period=5.0).start()
+    try:
+        kinds = _malformed_messages()
+        for n, msg in enumerate(kinds.values(), start=1):
+            worker.offer(msg)
+            assert _wait(lambda: worker.diag.malformed == n)
+        assert len(warnings) == 8
+        for kind, line in zip(kinds, warnings):
+            assert f"malformed frame ({kind})" in line and "suppressed" not in line
+        for n in range(9, 14):  # five more of one kind: throttled
+            worker.offer(kinds["short step"])
+            assert _wait(lambda: worker.diag.malformed == n)
+        assert len(warnings) == 8
+    finally:
+        worker.stop()
+
+
+def test_kind_throttle_keeps_each_kind_apart_and_names_it_in_the_summary():
+    from clearwater.ros.node_logic import KindThrottle
+
+    th = KindThrottle(5.0)
+    assert th.message("short step", "a", now=0.0) == "a"
+    assert th.message("wrong data size", "b", now=0.5) == "b"  # another kind is not held back
+    assert th.message("short step", "c", now=1.0) is None
+    assert th.message("short step", "d", now=2.0) is None
+    assert th.message("wrong data size", "w", now=1.5) is None
+    assert th.message("wrong data size", "e", now=5.6) == "e (1 more 'wrong data size' warning suppressed)"
+    assert th.message("short step", "f", now=5.0) == "f (2 more 'short step' warnings suppressed)"
+    assert th.message("short step", "g", now=10.0) == "g"
+    with pytest.raises(ValueError, match="period"):
+        KindThrottle(-1)

@@ -53,7 +53,15 @@ __all__ = [
 
 
 class MalformedImage(ValueError):
-    """An image message that cannot be converted (size, step, encoding or data)."""
+    """An image message that cannot be converted (size, step, encoding or data).
+
+    ``kind`` names the fault in a few words (``'short step'``, ``'wrong data size'``...),
+    so that a node can throttle its warnings per kind.
+    """
+
+    def __init__(self, message: str, *, kind: str = "malformed") -> None:
+        super().__init__(message)
+        self.kind = kind
 
 
 @dataclass(frozen=True)
@@ -138,22 +146,33 @@ def decode_image(msg: Any) -> DecodedImage:
         Unknown encoding, zero or inconsistent size, ``step`` shorter than a row, or
         ``data`` not ``step * height`` bytes; the message names the field and value.
     """
+    missing = [f for f in ("height", "width", "encoding", "is_bigendian", "step", "data") if not hasattr(msg, f)]
+    if missing:
+        raise MalformedImage(f"image message has no field {', '.join(missing)}", kind="missing field")
     encoding = str(msg.encoding).strip().lower()
     layout = ENCODINGS.get(encoding)
     if layout is None:
-        raise MalformedImage(f"image encoding {msg.encoding!r} is not supported; valid: {', '.join(ENCODINGS)}")
-    height, width, step = int(msg.height), int(msg.width), int(msg.step)
+        raise MalformedImage(f"image encoding {msg.encoding!r} is not supported; valid: {', '.join(ENCODINGS)}",
+                             kind="unsupported encoding")
+    try:
+        height, width, step = int(msg.height), int(msg.width), int(msg.step)
+    except (TypeError, ValueError) as exc:
+        raise MalformedImage(f"image height {msg.height!r}, width {msg.width!r} and step {msg.step!r} must be integers",
+                             kind="field not a number") from exc
     if height <= 0 or width <= 0:
-        raise MalformedImage(f"image size {width}x{height} is empty")
+        raise MalformedImage(f"image size {width}x{height} is empty", kind="empty size")
     row = width * layout.channels * layout.depth
     if step < row:
-        raise MalformedImage(f"image step {step} is shorter than a row of {width} {encoding} pixels ({row} bytes)")
+        raise MalformedImage(f"image step {step} is shorter than a row of {width} {encoding} pixels ({row} bytes)",
+                             kind="short step")
     try:
         buf = np.frombuffer(msg.data, dtype=np.uint8)
     except (TypeError, ValueError) as exc:
-        raise MalformedImage(f"image data of type {type(msg.data).__name__} is not a byte buffer") from exc
+        raise MalformedImage(f"image data of type {type(msg.data).__name__} is not a byte buffer",
+                             kind="data not bytes") from exc
     if buf.size != step * height:
-        raise MalformedImage(f"image data holds {buf.size} bytes; {width}x{height} {encoding} with step {step} needs {step * height}")
+        raise MalformedImage(f"image data holds {buf.size} bytes; {width}x{height} {encoding} with step {step} needs {step * height}",
+                             kind="wrong data size")
     rows = buf.reshape(height, step)[:, :row]
     if layout.depth == 2:
         order = ">u2" if int(msg.is_bigendian) else "<u2"
@@ -233,10 +252,12 @@ def decode_compressed(msg: Any) -> np.ndarray:
     try:
         buf = np.frombuffer(msg.data, dtype=np.uint8)
     except (TypeError, ValueError) as exc:
-        raise MalformedImage(f"compressed image data of type {type(msg.data).__name__} is not a byte buffer") from exc
+        raise MalformedImage(f"compressed image data of type {type(msg.data).__name__} is not a byte buffer",
+                             kind="data not bytes") from exc
     bgr = cv2.imdecode(buf, cv2.IMREAD_COLOR) if buf.size else None
     if bgr is None:
-        raise MalformedImage(f"compressed image (format {msg.format!r}, {buf.size} bytes) does not decode")
+        raise MalformedImage(f"compressed image (format {msg.format!r}, {buf.size} bytes) does not decode",
+                             kind="compressed does not decode")
     return np.ascontiguousarray(bgr[:, :, ::-1])
 
 

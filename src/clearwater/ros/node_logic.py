@@ -4,7 +4,7 @@ Everything a node does besides talking to its middleware lives here, so it is te
 without ROS: the parameter set (the node's own and the method's, with ranges),
 validated updates at run time, frame conversion and enhancement through the stream
 layer, the latest-frame slot that drops stale frames instead of queueing them, the
-diagnostics counters, and a warning throttle.
+diagnostics counters, and a warning throttle per kind of fault.
 
 Threading model of both nodes: the middleware's callback only puts the message into a
 :class:`FrameSlot` (replacing, and counting as dropped, a frame not yet taken); one
@@ -46,6 +46,7 @@ __all__ = [
     "Diagnostics",
     "DiagnosticReport",
     "Throttle",
+    "KindThrottle",
     "FrameWorker",
     "stamp_seconds",
     "enhanced_topic_for",
@@ -366,6 +367,33 @@ class Throttle:
         return False, 0
 
 
+class KindThrottle:
+    """At most one warning per ``period`` seconds for each kind of fault, each kind on its own.
+
+    So eight different faults in a second give eight lines, and a fault that repeats
+    gives one line per period; the next line of a kind says how many of that kind were
+    held back, naming it.
+    """
+
+    def __init__(self, period: float = 5.0) -> None:
+        if not period > 0:
+            raise ValueError(f"period must be positive seconds, got {period!r}")
+        self.period = float(period)
+        self._kinds: dict[str, Throttle] = {}
+
+    def message(self, kind: str, text: str, now: float | None = None) -> str | None:
+        """The line to log for a fault of ``kind``, or None while that kind is held back."""
+        throttle = self._kinds.get(kind)
+        if throttle is None:
+            throttle = self._kinds[kind] = Throttle(self.period)
+        ok, suppressed = throttle.ready(now)
+        if not ok:
+            return None
+        if not suppressed:
+            return text
+        return f"{text} ({suppressed} more {kind!r} warning{'s' if suppressed != 1 else ''} suppressed)"
+
+
 class FrameWorker:
     """The worker thread of both nodes: newest frame -> ``handle(msg)`` -> diagnostics.
 
@@ -373,7 +401,9 @@ class FrameWorker:
     thread takes the newest frame, skips it while ``wanted()`` is false (nobody
     subscribes), and runs ``handle`` (enhance and publish). Any exception from ``handle``
     counts as a malformed frame and is reported through ``warn`` at most once per
-    ``warn_period`` seconds; the thread goes on with the next frame.
+    ``warn_period`` seconds for each kind of fault (a :class:`MalformedImage`'s ``kind``,
+    or the type of another exception), naming the kind; the thread goes on with the
+    next frame.
     """
 
     def __init__(
@@ -389,7 +419,7 @@ class FrameWorker:
         self.handle, self.wanted, self.warn = handle, wanted, warn
         self.diag = diag if diag is not None else Diagnostics()
         self.slot = FrameSlot()
-        self.throttle = Throttle(warn_period)
+        self.throttle = KindThrottle(warn_period)
         self._running = True
         self._thread = threading.Thread(target=self._run, name=name, daemon=True)
 
@@ -423,10 +453,12 @@ class FrameWorker:
                 self.handle(msg)
             except Exception as exc:  # a malformed frame or a failing method must not stop the node
                 self.diag.on_malformed()
-                ok, suppressed = self.throttle.ready()
-                if ok:
-                    kind = "malformed frame" if isinstance(exc, MalformedImage) else f"frame that failed ({type(exc).__name__})"
-                    more = f" ({suppressed} similar warnings suppressed)" if suppressed else ""
-                    self.warn(f"clearwater: skipping a {kind}: {exc}{more}")
+                if isinstance(exc, MalformedImage):
+                    kind, what = exc.kind, f"malformed frame ({exc.kind})"
+                else:
+                    kind = what = f"frame that failed ({type(exc).__name__})"
+                line = self.throttle.message(kind, f"clearwater: skipping a {what}: {exc}")
+                if line is not None:
+                    self.warn(line)
                 continue
             self.diag.on_processed(time.perf_counter() - t0)

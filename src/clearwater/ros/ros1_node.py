@@ -39,7 +39,7 @@ from typing import Any, Sequence
 from ..methods import Param
 from ._malloc import keep_large_buffers
 from ._rospy import import_rospy
-from .node_logic import Diagnostics, EnhancerCore, FrameWorker, Throttle
+from .node_logic import Diagnostics, EnhancerCore, FrameWorker, KindThrottle
 
 __all__ = ["main", "Ros1Node", "reconfigure_type", "keep_header", "view_image_data"]
 
@@ -191,7 +191,7 @@ class Ros1Node:
         self.diag = Diagnostics()
         self.worker = FrameWorker(self._enhance_and_publish, wanted=self.wanted, warn=rospy.logwarn, diag=self.diag,
                                   warn_period=_WARN_PERIOD_S)
-        self._warn = Throttle(_WARN_PERIOD_S)
+        self._warn = KindThrottle(_WARN_PERIOD_S)
         self._sub_lock = threading.Lock()
         self._sub = None
         self._info_sub = None
@@ -260,11 +260,10 @@ class Ros1Node:
             fmt, data = self.core.compress(rgb)
             self.pub_c.publish(self._CompressedOut(header=msg.header, format=fmt, data=data))
 
-    def _warn_throttled(self, text: str) -> None:
-        ok, suppressed = self._warn.ready()
-        if ok:
-            more = f" ({suppressed} similar warnings suppressed)" if suppressed else ""
-            self.rospy.logwarn(text + more)
+    def _warn_throttled(self, kind: str, text: str) -> None:
+        line = self._warn.message(kind, text)
+        if line is not None:
+            self.rospy.logwarn(line)
 
     # -- parameters ------------------------------------------------------------------
     def _start_reconfigure(self) -> None:
@@ -301,7 +300,7 @@ class Ros1Node:
         try:
             private = self.rospy.get_param("~", {})
         except Exception as exc:  # master briefly unreachable
-            self._warn_throttled(f"clearwater: cannot read private parameters: {exc}")
+            self._warn_throttled("parameter server", f"clearwater: cannot read private parameters: {exc}")
             return
         names = {p.name for p in self.core.specs}
         if private.get("method", self.core.method) != self.core.method:
