@@ -76,20 +76,28 @@ def test_bag_cli_refuses_existing_output_and_names_bad_input(tmp_path):
 CAMS = ("/rov/left/image_raw", "/rov/right/image_raw", "/rov/down/image_raw")
 
 
-def _camera_bag(path, topics=CAMS, n: int = 2, size=(8, 10)) -> None:
-    """One Image topic per camera (rgb8), interleaved in time."""
-    T = TS.types
+def _camera_bag(path, topics=CAMS, n: int = 2, size=(8, 10), kind: str = "ros1") -> None:
+    """One Image topic per camera (rgb8), interleaved in time; a ROS 1 file or a ROS 2 folder."""
+    from rosbags.rosbag2 import StoragePlugin, Writer as Writer2
+
+    ts = TS if kind == "ros1" else get_typestore(Stores.ROS2_HUMBLE)
+    T = ts.types
     h, w = size
-    with Writer(path) as wr:
-        conns = [wr.add_connection(t, "sensor_msgs/msg/Image", typestore=TS) for t in topics]
+    if kind == "ros1":
+        wr, ser = Writer(path), ts.serialize_ros1
+    else:
+        plugin = StoragePlugin.MCAP if kind == "ros2-mcap" else StoragePlugin.SQLITE3
+        wr, ser = Writer2(path, version=9, storage_plugin=plugin), ts.serialize_cdr
+    with wr:
+        conns = [wr.add_connection(t, "sensor_msgs/msg/Image", typestore=ts) for t in topics]
         for i in range(n):
             for k, conn in enumerate(conns):
                 img = np.full((h, w, 3), (30 + 40 * k + 10 * i) % 256, np.uint8)
                 stamp = T["builtin_interfaces/msg/Time"](sec=i, nanosec=k * 1000)
-                hdr = T["std_msgs/msg/Header"](seq=i, stamp=stamp, frame_id="c")
+                hdr = T["std_msgs/msg/Header"](**({"seq": i} if kind == "ros1" else {}), stamp=stamp, frame_id="c")
                 msg = T["sensor_msgs/msg/Image"](header=hdr, height=h, width=w, encoding="rgb8", is_bigendian=0,
                                                  step=w * 3, data=img.reshape(-1))
-                wr.write(conn, (i + 1) * 10**9 + k, TS.serialize_ros1(msg, "sensor_msgs/msg/Image"))
+                wr.write(conn, (i + 1) * 10**9 + k, ser(msg, "sensor_msgs/msg/Image"))
 
 
 def test_bag_cli_without_topic_enhances_every_camera_and_prints_the_mapping(tmp_path):
@@ -162,15 +170,17 @@ def small_disk(tmp_path):
         subprocess.run(["umount", str(mnt)], check=True)
 
 
-def test_bag_cli_full_disk_is_one_line_and_leaves_nothing(tmp_path, small_disk):
-    src = tmp_path / "in.bag"
-    _camera_bag(src, topics=("/cam/image_raw",), n=40, size=(120, 160))  # 2.3 MB in, 4.6 MB out
+@pytest.mark.parametrize("kind, reason", [("ros1", "No space left on device"),
+                                          ("ros2-sqlite3", "database or disk is full"),
+                                          ("ros2-mcap", "No space left on device")])
+def test_bag_cli_full_disk_is_one_line_and_leaves_nothing(tmp_path, small_disk, kind, reason):
+    src = tmp_path / "in.bag"  # a ROS 2 folder named *.bag, too
+    _camera_bag(src, topics=("/cam/image_raw",), n=40, size=(120, 160), kind=kind)  # 2.3 MB in, 4.6 MB out
     proc = _cli("bag", str(src), str(small_disk / "out.bag"), "--method", "identity")
     out, err = proc.communicate(timeout=120)
     assert proc.returncode == 2, err
     assert "Traceback" not in err
-    assert err.strip().splitlines()[-1] == (f"error: cannot write the output bag {small_disk / 'out.bag'}: "
-                                            "No space left on device")
+    assert err.strip().splitlines()[-1] == f"error: cannot write the output bag {small_disk / 'out.bag'}: {reason}"
     assert list(small_disk.iterdir()) == []
 
 
