@@ -76,54 +76,37 @@ def test_bag_cli_refuses_existing_output_and_names_bad_input(tmp_path):
 CAMS = ("/rov/left/image_raw", "/rov/right/image_raw", "/rov/down/image_raw")
 
 
-def _camera_bag(path, topics=CAMS, n: int = 2, size=(8, 10), kind: str = "ros1") -> None:
-    """One Image topic per camera (rgb8), interleaved in time; a ROS 1 file or a ROS 2 folder."""
-    from rosbags.rosbag2 import StoragePlugin, Writer as Writer2
-
-    ts = TS if kind == "ros1" else get_typestore(Stores.ROS2_HUMBLE)
-    T = ts.types
+def _streams(topics=CAMS, n: int = 2, size=(8, 10)) -> dict[str, list[np.ndarray]]:
+    """Flat frames of a different level per camera and per frame."""
     h, w = size
-    if kind == "ros1":
-        wr, ser = Writer(path), ts.serialize_ros1
-    else:
-        plugin = StoragePlugin.MCAP if kind == "ros2-mcap" else StoragePlugin.SQLITE3
-        wr, ser = Writer2(path, version=9, storage_plugin=plugin), ts.serialize_cdr
-    with wr:
-        conns = [wr.add_connection(t, "sensor_msgs/msg/Image", typestore=ts) for t in topics]
-        for i in range(n):
-            for k, conn in enumerate(conns):
-                img = np.full((h, w, 3), (30 + 40 * k + 10 * i) % 256, np.uint8)
-                stamp = T["builtin_interfaces/msg/Time"](sec=i, nanosec=k * 1000)
-                hdr = T["std_msgs/msg/Header"](**({"seq": i} if kind == "ros1" else {}), stamp=stamp, frame_id="c")
-                msg = T["sensor_msgs/msg/Image"](header=hdr, height=h, width=w, encoding="rgb8", is_bigendian=0,
-                                                 step=w * 3, data=img.reshape(-1))
-                wr.write(conn, (i + 1) * 10**9 + k, ser(msg, "sensor_msgs/msg/Image"))
+    return {t: [np.full((h, w, 3), (30 + 40 * k + 10 * i) % 256, np.uint8) for i in range(n)]
+            for k, t in enumerate(topics)}
 
 
-def test_bag_cli_without_topic_enhances_every_camera_and_prints_the_mapping(tmp_path):
+def test_bag_cli_without_topic_enhances_every_camera_and_prints_the_mapping(tmp_path, camera_bag):
     src, dst = tmp_path / "in.bag", tmp_path / "out.bag"
-    _camera_bag(src)
+    camera_bag(src, "ros1", _streams())
     res = CliRunner().invoke(app, ["bag", str(src), str(dst), "--method", "identity"])
     assert res.exit_code == 0, res.output
     for cam in CAMS:
         enhanced = cam.replace("image_raw", "image_enhanced")
         assert f"{cam} -> {enhanced}" in res.output
         assert f"2 frames on {enhanced}" in res.output
-    assert _topics(dst) == {**{c: 2 for c in CAMS}, **{c.replace("image_raw", "image_enhanced"): 2 for c in CAMS}}
+    assert _topics(dst) == {"/note": 2, **{c: 2 for c in CAMS}, **{c.replace("image_raw", "image_enhanced"): 2 for c in CAMS}}
 
 
-def test_bag_cli_topic_is_repeatable(tmp_path):
+def test_bag_cli_topic_is_repeatable(tmp_path, camera_bag):
     src, dst = tmp_path / "in.bag", tmp_path / "out.bag"
-    _camera_bag(src)
+    camera_bag(src, "ros1", _streams())
     res = CliRunner().invoke(app, ["bag", str(src), str(dst), "--topic", CAMS[0], "--topic", CAMS[2],
                                    "--method", "identity"])
     assert res.exit_code == 0, res.output
-    assert set(_topics(dst)) == set(CAMS) | {"/rov/left/image_enhanced", "/rov/down/image_enhanced"}
+    assert set(_topics(dst)) == set(CAMS) | {"/note", "/rov/left/image_enhanced", "/rov/down/image_enhanced"}
 
 
-def test_bag_cli_refuses_two_inputs_for_one_output_in_one_line(tmp_path):
+def test_bag_cli_refuses_two_inputs_for_one_output_in_one_line(tmp_path, camera_bag):
     src, dst = tmp_path / "in.bag", tmp_path / "out.bag"
-    _camera_bag(src, topics=("/cam/image_raw", "/cam/image"))
+    camera_bag(src, "ros1", _streams(("/cam/image_raw", "/cam/image")))
     res = CliRunner().invoke(app, ["bag", str(src), str(dst), "--method", "identity"])
     assert res.exit_code == 2
     assert res.output.strip().splitlines() == [
@@ -173,9 +156,9 @@ def small_disk(tmp_path):
 @pytest.mark.parametrize("kind, reason", [("ros1", "No space left on device"),
                                           ("ros2-sqlite3", "database or disk is full"),
                                           ("ros2-mcap", "No space left on device")])
-def test_bag_cli_full_disk_is_one_line_and_leaves_nothing(tmp_path, small_disk, kind, reason):
+def test_bag_cli_full_disk_is_one_line_and_leaves_nothing(tmp_path, small_disk, kind, reason, camera_bag):
     src = tmp_path / "in.bag"  # a ROS 2 folder named *.bag, too
-    _camera_bag(src, topics=("/cam/image_raw",), n=40, size=(120, 160), kind=kind)  # 2.3 MB in, 4.6 MB out
+    camera_bag(src, kind, _streams(("/cam/image_raw",), n=40, size=(120, 160)))  # 2.3 MB in, 4.6 MB out
     proc = _cli("bag", str(src), str(small_disk / "out.bag"), "--method", "identity")
     out, err = proc.communicate(timeout=120)
     assert proc.returncode == 2, err
@@ -199,9 +182,9 @@ def _wait_for_partial(folder: Path, proc: subprocess.Popen, timeout: float = 60.
     raise AssertionError(f"no partial output appeared (exit {proc.poll()}): {proc.stderr.read() if proc.poll() is not None else ''}")
 
 
-def test_bag_cli_sigterm_removes_the_partial_output(tmp_path):
+def test_bag_cli_sigterm_removes_the_partial_output(tmp_path, camera_bag):
     src = tmp_path / "in.bag"
-    _camera_bag(src, topics=("/cam/image_raw",), n=150, size=(240, 320))
+    camera_bag(src, "ros1", _streams(("/cam/image_raw",), n=150, size=(240, 320)))
     proc = _cli("bag", str(src), str(tmp_path / "out.bag"), "--method", "gray-world", cwd=tmp_path)
     partial = _wait_for_partial(tmp_path, proc)
     proc.send_signal(signal.SIGTERM)
@@ -212,9 +195,9 @@ def test_bag_cli_sigterm_removes_the_partial_output(tmp_path):
     assert not partial.exists() and sorted(p.name for p in tmp_path.iterdir()) == ["in.bag"]
 
 
-def test_bag_cli_next_run_removes_the_partial_a_kill_left(tmp_path):
+def test_bag_cli_next_run_removes_the_partial_a_kill_left(tmp_path, camera_bag):
     src = tmp_path / "in.bag"
-    _camera_bag(src, topics=("/cam/image_raw",), n=150, size=(240, 320))
+    camera_bag(src, "ros1", _streams(("/cam/image_raw",), n=150, size=(240, 320)))
     proc = _cli("bag", str(src), str(tmp_path / "out.bag"), "--method", "gray-world", cwd=tmp_path)
     partial = _wait_for_partial(tmp_path, proc)
     proc.kill()  # SIGKILL: nothing can clean up

@@ -41,43 +41,6 @@ def _frames(n: int, h: int = 36, w: int = 48) -> list[np.ndarray]:
     return out
 
 
-def make_bag(path: Path, kind: str, frames: list[np.ndarray], *, compressed: bool = False) -> list[int]:
-    """Write frames on /cam/image_raw (bgr8 Image or PNG CompressedImage) plus a /note topic."""
-    from rosbags.rosbag1 import Writer as W1
-    from rosbags.rosbag2 import StoragePlugin, Writer as W2
-
-    ts = get_typestore(Stores.ROS1_NOETIC if kind == "ros1" else Stores.ROS2_HUMBLE)
-    T = ts.types
-    msgtype = "sensor_msgs/msg/CompressedImage" if compressed else "sensor_msgs/msg/Image"
-    if kind == "ros1":
-        writer = W1(path)
-        ser = ts.serialize_ros1
-    else:
-        plugin = StoragePlugin.MCAP if kind == "ros2-mcap" else StoragePlugin.SQLITE3
-        writer = W2(path, version=9, storage_plugin=plugin)
-        ser = ts.serialize_cdr
-    times = []
-    with writer:
-        cam = writer.add_connection(TOPIC + ("/compressed" if compressed else ""), msgtype, typestore=ts)
-        note = writer.add_connection("/note", "std_msgs/msg/String", typestore=ts)
-        for i, f in enumerate(frames):
-            t_ns = 1_000_000_000 * 100 + i * 50_000_000
-            stamp = T["builtin_interfaces/msg/Time"](sec=t_ns // 10**9, nanosec=t_ns % 10**9)
-            seq = {"seq": i} if kind == "ros1" else {}  # ROS 2 headers have no seq
-            hdr = T["std_msgs/msg/Header"](**seq, stamp=stamp, frame_id="cam")
-            if compressed:
-                ok, png = cv2.imencode(".png", f[:, :, ::-1])
-                msg = T[msgtype](header=hdr, format="png", data=png.reshape(-1))
-            else:
-                msg = T[msgtype](header=hdr, height=f.shape[0], width=f.shape[1], encoding="bgr8", is_bigendian=0,
-                                 step=f.shape[1] * 3, data=np.ascontiguousarray(f[:, :, ::-1]).reshape(-1))
-            bag_time = t_ns + 7_000  # bag time differs from the stamp: both must be kept
-            writer.write(cam, bag_time, ser(msg, msgtype))
-            writer.write(note, bag_time + 1, ser(T["std_msgs/msg/String"](data=f"frame {i}"), "std_msgs/msg/String"))
-            times.append(bag_time)
-    return times
-
-
 def _read(path: Path, kind: str) -> dict[str, list]:
     ts = get_typestore(Stores.ROS1_NOETIC if kind == "ros1" else Stores.ROS2_HUMBLE)
     out: dict[str, list] = {}
@@ -101,10 +64,10 @@ def _image(msg) -> np.ndarray:
 
 
 @pytest.mark.parametrize("kind", KINDS)
-def test_bag_copies_every_message_and_adds_enhanced_topic(tmp_path, kind):
+def test_bag_copies_every_message_and_adds_enhanced_topic(tmp_path, kind, camera_bag):
     frames = _frames(4)
     src = tmp_path / _name(kind)
-    make_bag(src, kind, frames)
+    camera_bag(src, kind, {TOPIC: frames})
     dst = tmp_path / ("out.bag" if kind == "ros1" else "out_bag")
     method = _stats_method()
     summary = process_bag(src, dst, topics=[TOPIC], method=method, smoothing=False)
@@ -121,10 +84,10 @@ def test_bag_copies_every_message_and_adds_enhanced_topic(tmp_path, kind):
         np.testing.assert_array_equal(_image(m_out), clearwater.enhance(frame, method))
 
 
-def test_bag_smoothing_follows_the_stream_layer_with_header_stamps(tmp_path):
+def test_bag_smoothing_follows_the_stream_layer_with_header_stamps(tmp_path, camera_bag):
     frames = _frames(5)
     src, dst = tmp_path / "in.bag", tmp_path / "out.bag"
-    make_bag(src, "ros1", frames)
+    camera_bag(src, "ros1", {TOPIC: frames})
     method = _stats_method()
     process_bag(src, dst, topics=[TOPIC], method=method, time_constant=0.2)
     stream = StreamEnhancer(method, time_constant=0.2)
@@ -135,10 +98,10 @@ def test_bag_smoothing_follows_the_stream_layer_with_header_stamps(tmp_path):
 
 
 @pytest.mark.parametrize("kind", ["ros1", "ros2-mcap"])
-def test_bag_compressed_png_topic_gives_compressed_enhanced_topic(tmp_path, kind):
+def test_bag_compressed_png_topic_gives_compressed_enhanced_topic(tmp_path, kind, camera_bag):
     frames = _frames(2)
     src = tmp_path / _name(kind)
-    make_bag(src, kind, frames, compressed=True)
+    camera_bag(src, kind, {TOPIC + "/compressed": frames})
     dst = tmp_path / ("out.bag" if kind == "ros1" else "out_bag")
     method = _stats_method()
     summary = process_bag(src, dst, topics=[TOPIC + "/compressed"], method=method, smoothing=False)
@@ -151,18 +114,18 @@ def test_bag_compressed_png_topic_gives_compressed_enhanced_topic(tmp_path, kind
         np.testing.assert_array_equal(rgb, clearwater.enhance(frame, method))
 
 
-def test_bag_refuses_an_existing_output(tmp_path):
+def test_bag_refuses_an_existing_output(tmp_path, camera_bag):
     src, dst = tmp_path / "in.bag", tmp_path / "out.bag"
-    make_bag(src, "ros1", _frames(1))
+    camera_bag(src, "ros1", {TOPIC: _frames(1)})
     dst.write_bytes(b"keep me")
     with pytest.raises(FileExistsError, match="out.bag"):
         process_bag(src, dst, topics=[TOPIC], method="identity")
     assert dst.read_bytes() == b"keep me"
 
 
-def test_bag_corrupt_input_raises_and_leaves_no_output(tmp_path):
+def test_bag_corrupt_input_raises_and_leaves_no_output(tmp_path, camera_bag):
     src, dst = tmp_path / "in.bag", tmp_path / "out.bag"
-    make_bag(src, "ros1", _frames(6, h=120, w=160))
+    camera_bag(src, "ros1", {TOPIC: _frames(6, h=120, w=160)})
     data = src.read_bytes()
     src.write_bytes(data[: len(data) // 2])  # truncated mid-recording
     with pytest.raises(BagError, match="in.bag"):
@@ -178,9 +141,9 @@ def test_bag_garbage_input_raises_bag_error(tmp_path):
     assert not dst.exists()
 
 
-def test_bag_missing_topic_lists_the_image_topics(tmp_path):
+def test_bag_missing_topic_lists_the_image_topics(tmp_path, camera_bag):
     src = tmp_path / "in.bag"
-    make_bag(src, "ros1", _frames(1))
+    camera_bag(src, "ros1", {TOPIC: _frames(1)})
     with pytest.raises(BagError, match=r"/cam/image_raw"):
         process_bag(src, tmp_path / "out.bag", topics=["/nope/image_raw"], method="identity")
     with pytest.raises(BagError, match="std_msgs/msg/String"):
@@ -188,20 +151,20 @@ def test_bag_missing_topic_lists_the_image_topics(tmp_path):
     assert not (tmp_path / "out.bag").exists()
 
 
-def test_bag_unknown_method_parameter_fails_before_writing(tmp_path):
+def test_bag_unknown_method_parameter_fails_before_writing(tmp_path, camera_bag):
     src = tmp_path / "in.bag"
-    make_bag(src, "ros1", _frames(1))
+    camera_bag(src, "ros1", {TOPIC: _frames(1)})
     with pytest.raises(ValueError, match="no parameter 'bogus'"):
         process_bag(src, tmp_path / "out.bag", topics=[TOPIC], method="identity", params={"bogus": 1.0})
     assert not (tmp_path / "out.bag").exists()
 
 
-def test_bag_ros1_output_is_read_by_debian_rosbag(tmp_path):
+def test_bag_ros1_output_is_read_by_debian_rosbag(tmp_path, camera_bag):
     probe = subprocess.run(["/usr/bin/python3", "-c", "import rosbag"], capture_output=True)
     if probe.returncode != 0:
         pytest.skip("Debian's python3-rosbag is not installed")
     src, dst = tmp_path / "in.bag", tmp_path / "out.bag"
-    make_bag(src, "ros1", _frames(3))
+    camera_bag(src, "ros1", {TOPIC: _frames(3)})
     process_bag(src, dst, topics=[TOPIC], method="identity")
     script = (
         "import sys, rosbag\n"
@@ -221,43 +184,6 @@ def test_bag_ros1_output_is_read_by_debian_rosbag(tmp_path):
 CAMERAS = ("/rov/left/image_raw", "/rov/right/image_raw/compressed", "/rov/down/image_mono")
 
 
-def make_camera_bag(path: Path, kind: str, streams: dict[str, list[np.ndarray]]) -> None:
-    """Several cameras, interleaved in time (``.../compressed`` topics as PNG), plus /note."""
-    from rosbags.rosbag1 import Writer as W1
-    from rosbags.rosbag2 import StoragePlugin, Writer as W2
-
-    ts = get_typestore(Stores.ROS1_NOETIC if kind == "ros1" else Stores.ROS2_HUMBLE)
-    T = ts.types
-    if kind == "ros1":
-        writer, ser = W1(path), ts.serialize_ros1
-    else:
-        plugin = StoragePlugin.MCAP if kind == "ros2-mcap" else StoragePlugin.SQLITE3
-        writer, ser = W2(path, version=9, storage_plugin=plugin), ts.serialize_cdr
-    with writer:
-        conns = {}
-        for topic in streams:
-            msgtype = "sensor_msgs/msg/CompressedImage" if topic.endswith("/compressed") else "sensor_msgs/msg/Image"
-            conns[topic] = (writer.add_connection(topic, msgtype, typestore=ts), msgtype)
-        note = writer.add_connection("/note", "std_msgs/msg/String", typestore=ts)
-        for i in range(max(len(f) for f in streams.values())):
-            for k, (topic, frames) in enumerate(streams.items()):
-                if i >= len(frames):
-                    continue
-                f = frames[i]
-                t_ns = 100 * 10**9 + i * 50_000_000 + k * 1_000_000
-                stamp = T["builtin_interfaces/msg/Time"](sec=t_ns // 10**9, nanosec=t_ns % 10**9)
-                hdr = T["std_msgs/msg/Header"](**({"seq": i} if kind == "ros1" else {}), stamp=stamp, frame_id=topic)
-                conn, msgtype = conns[topic]
-                if msgtype.endswith("CompressedImage"):
-                    msg = T[msgtype](header=hdr, format="png", data=cv2.imencode(".png", f[:, :, ::-1])[1].reshape(-1))
-                else:
-                    msg = T[msgtype](header=hdr, height=f.shape[0], width=f.shape[1], encoding="bgr8", is_bigendian=0,
-                                     step=f.shape[1] * 3, data=np.ascontiguousarray(f[:, :, ::-1]).reshape(-1))
-                writer.write(conn, t_ns + 7_000, ser(msg, msgtype))
-            writer.write(note, 100 * 10**9 + i * 50_000_000 + 900, ser(T["std_msgs/msg/String"](data=f"{i}"),
-                                                                         "std_msgs/msg/String"))
-
-
 def _decoded(msg) -> np.ndarray:
     if hasattr(msg, "format"):
         return cv2.imdecode(np.asarray(msg.data), cv2.IMREAD_COLOR)[:, :, ::-1]
@@ -272,9 +198,9 @@ def _camera_frames(n: int) -> dict[str, list[np.ndarray]]:
 
 
 @pytest.mark.parametrize("kind", ["ros2-sqlite3", "ros2-mcap"])
-def test_ros2_folder_named_dot_bag_is_read_as_ros2(tmp_path, kind):
+def test_ros2_folder_named_dot_bag_is_read_as_ros2(tmp_path, kind, camera_bag):
     src = tmp_path / "run1.bag"  # what `ros2 bag record -o run1.bag` makes
-    make_bag(src, kind, _frames(3))
+    camera_bag(src, kind, {TOPIC: _frames(3)})
     dst = tmp_path / "run1_enhanced.bag"
     summary = process_bag(src, dst, method="identity")
     assert summary.kind == kind and summary.frames_enhanced == 3
@@ -287,10 +213,10 @@ def test_ros2_folder_named_dot_bag_is_read_as_ros2(tmp_path, kind):
 
 
 @pytest.mark.parametrize("kind", KINDS)
-def test_three_cameras_without_topics_each_smoothed_on_its_own(tmp_path, kind):
+def test_three_cameras_without_topics_each_smoothed_on_its_own(tmp_path, kind, camera_bag):
     streams = _camera_frames(4)
     src, dst = tmp_path / _name(kind), tmp_path / ("out.bag" if kind == "ros1" else "out_bag")
-    make_camera_bag(src, kind, streams)
+    camera_bag(src, kind, streams)
     method = _stats_method()
     summary = process_bag(src, dst, method=method, time_constant=0.5)
     expected_names = {"/rov/left/image_raw": "/rov/left/image_enhanced",
@@ -308,9 +234,9 @@ def test_three_cameras_without_topics_each_smoothed_on_its_own(tmp_path, kind):
             np.testing.assert_array_equal(g, e)
 
 
-def test_repeated_topics_enhance_only_those(tmp_path):
+def test_repeated_topics_enhance_only_those(tmp_path, camera_bag):
     src, dst = tmp_path / "in.bag", tmp_path / "out.bag"
-    make_camera_bag(src, "ros1", _camera_frames(2))
+    camera_bag(src, "ros1", _camera_frames(2))
     summary = process_bag(src, dst, topics=[CAMERAS[2], CAMERAS[0]], method="identity")
     assert [(t.topic, t.out_topic) for t in summary.topics] == [
         (CAMERAS[2], "/rov/down/image_mono_enhanced"), (CAMERAS[0], "/rov/left/image_enhanced")]
@@ -318,17 +244,17 @@ def test_repeated_topics_enhance_only_those(tmp_path):
                                                       "/rov/left/image_enhanced"}
 
 
-def test_two_inputs_for_one_output_are_refused_before_writing(tmp_path):
+def test_two_inputs_for_one_output_are_refused_before_writing(tmp_path, camera_bag):
     src, dst = tmp_path / "in.bag", tmp_path / "out.bag"
-    make_camera_bag(src, "ros1", {"/cam/image_raw": _frames(1), "/cam/image": _frames(1)})
+    camera_bag(src, "ros1", {"/cam/image_raw": _frames(1), "/cam/image": _frames(1)})
     with pytest.raises(BagError, match=r"'/cam/image'.*'/cam/image_raw'.*'/cam/image_enhanced'"):
         process_bag(src, dst, method="identity")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["in.bag"]
 
 
-def test_an_output_topic_already_in_the_bag_is_refused(tmp_path):
+def test_an_output_topic_already_in_the_bag_is_refused(tmp_path, camera_bag):
     src, dst = tmp_path / "in.bag", tmp_path / "out.bag"
-    make_camera_bag(src, "ros1", {"/cam/image_raw": _frames(1), "/cam/image_enhanced": _frames(1)})
+    camera_bag(src, "ros1", {"/cam/image_raw": _frames(1), "/cam/image_enhanced": _frames(1)})
     with pytest.raises(BagError, match=r"'/cam/image_enhanced' for '/cam/image_raw' is already in bag"):
         process_bag(src, dst, topics=["/cam/image_raw"], method="identity")
     with pytest.raises(BagError, match="already in bag"):  # without topics: the same collision
@@ -338,20 +264,20 @@ def test_an_output_topic_already_in_the_bag_is_refused(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["in.bag"]
 
 
-def test_bag_topics_lists_the_mapping_without_writing(tmp_path):
+def test_bag_topics_lists_the_mapping_without_writing(tmp_path, camera_bag):
     from clearwater.io.bag import bag_topics
 
     src = tmp_path / "in.bag"
-    make_camera_bag(src, "ros1", _camera_frames(1))
+    camera_bag(src, "ros1", _camera_frames(1))
     assert bag_topics(src) == {"/rov/down/image_mono": "/rov/down/image_mono_enhanced",
                                "/rov/left/image_raw": "/rov/left/image_enhanced",
                                "/rov/right/image_raw/compressed": "/rov/right/image_enhanced/compressed"}
     assert sorted(p.name for p in tmp_path.iterdir()) == ["in.bag"]
 
 
-def test_a_missing_output_folder_is_a_bag_error_naming_it(tmp_path):
+def test_a_missing_output_folder_is_a_bag_error_naming_it(tmp_path, camera_bag):
     src = tmp_path / "in.bag"
-    make_bag(src, "ros1", _frames(1))
+    camera_bag(src, "ros1", {TOPIC: _frames(1)})
     with pytest.raises(BagError, match=r"output folder .*nowhere does not exist"):
         process_bag(src, tmp_path / "nowhere" / "out.bag", method="identity")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["in.bag"]
@@ -363,11 +289,11 @@ def _dead_pid() -> int:
     return proc.pid
 
 
-def test_stale_partials_of_dead_runs_are_removed_and_live_ones_kept(tmp_path):
+def test_stale_partials_of_dead_runs_are_removed_and_live_ones_kept(tmp_path, camera_bag):
     from clearwater.io.bag import remove_stale_partials
 
     src, dst = tmp_path / "in.bag", tmp_path / "out.bag"
-    make_bag(src, "ros1", _frames(2))
+    camera_bag(src, "ros1", {TOPIC: _frames(2)})
     dead = tmp_path / f".out.bag.partial-{_dead_pid()}"
     process_bag(src, tmp_path / "scratch.bag", method="identity")
     dead.mkdir()
