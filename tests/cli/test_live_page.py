@@ -177,27 +177,79 @@ def _devtools_url(proc: subprocess.Popen, deadline: float) -> str:
     raise RuntimeError("chromium did not report its DevTools address")
 
 
+def _chromium(tmp_path: Path, *args: str) -> subprocess.Popen:
+    return subprocess.Popen(
+        [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+         "--disable-component-update", "--disable-sync", "--no-first-run", "--disable-extensions",
+         f"--user-data-dir={tmp_path / 'profile'}", "--remote-debugging-port=0", "--window-size=1200,800", *args,
+         "about:blank"],
+        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+    )
+
+
+def _page_devtools(proc: subprocess.Popen) -> DevTools:
+    """DevTools on the browser's page, with the Runtime, Log and Page domains on."""
+    browser_ws = _devtools_url(proc, time.monotonic() + 30)
+    port = browser_ws.split("://", 1)[1].split("/", 1)[0]
+    with urllib.request.urlopen(f"http://{port}/json/list", timeout=10) as response:
+        targets = json.load(response)
+    page = next(t for t in targets if t["type"] == "page")
+    dt = DevTools(page["webSocketDebuggerUrl"])
+    for domain in ("Runtime", "Log", "Page"):
+        dt.call(f"{domain}.enable")
+    return dt
+
+
+def _stop_chromium(proc: subprocess.Popen) -> None:
+    proc.terminate()
+    try:
+        proc.wait(timeout=10)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait(timeout=10)
+    proc.stderr.close()
+
+
+def test_live_page_refuses_a_rebound_name(tmp_path):
+    """A page that rebinds its own name to 127.0.0.1 (DNS rebinding) gets 403, not the feed."""
+    clip = tmp_path / "clip.mp4"
+    _clip(clip, frames=15)
+    live = LiveEnhancer(str(clip), method=STRETCH, loop=True)
+    server = serve_live(live, "127.0.0.1", 0)
+    port = server.server_address[1]
+    proc = _chromium(tmp_path, "--host-resolver-rules=MAP rebind.test 127.0.0.1")
+    dt = None
+    try:
+        dt = _page_devtools(proc)
+        dt.call("Page.navigate", url=f"http://rebind.test:{port}/")
+        text = ""
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline and "forbidden" not in text:
+            dt.pump(0.3)
+            text = dt.evaluate("document.body ? document.body.innerText : ''") or ""
+        assert "forbidden: Host 'rebind.test:" in text
+        assert dt.evaluate("document.images.length") == 0  # no view was served
+        dt.call("Page.navigate", url=server.url)  # the bound address still works in the same browser
+        while time.monotonic() < deadline and not dt.evaluate("!!document.getElementById('enhanced')"):
+            dt.pump(0.3)
+        assert dt.evaluate("!!document.getElementById('enhanced')")
+    finally:
+        if dt is not None:
+            dt.close()
+        _stop_chromium(proc)
+        server.close()
+        live.stop()
+
+
 def test_live_page_shows_both_views_and_updating_figures(tmp_path):
     clip = tmp_path / "clip.mp4"
     _clip(clip)
     live = LiveEnhancer(str(clip), method=STRETCH, loop=True)
     server = serve_live(live, "127.0.0.1", 0)
-    proc = subprocess.Popen(
-        [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-         "--disable-component-update", "--disable-sync", "--no-first-run", "--disable-extensions",
-         f"--user-data-dir={tmp_path / 'profile'}", "--remote-debugging-port=0", "--window-size=1200,800", "about:blank"],
-        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-    )
+    proc = _chromium(tmp_path)
     dt = None
     try:
-        browser_ws = _devtools_url(proc, time.monotonic() + 30)
-        port = browser_ws.split("://", 1)[1].split("/", 1)[0]
-        with urllib.request.urlopen(f"http://{port}/json/list", timeout=10) as response:
-            targets = json.load(response)
-        page = next(t for t in targets if t["type"] == "page")
-        dt = DevTools(page["webSocketDebuggerUrl"])
-        for domain in ("Runtime", "Log", "Page"):
-            dt.call(f"{domain}.enable")
+        dt = _page_devtools(proc)
         dt.call("Page.navigate", url=server.url)
         images_js = "JSON.stringify([...document.images].map(i => ({id: i.id, w: i.naturalWidth, h: i.naturalHeight})))"
         views = {}
@@ -231,12 +283,6 @@ def test_live_page_shows_both_views_and_updating_figures(tmp_path):
     finally:
         if dt is not None:
             dt.close()
-        proc.terminate()
-        try:
-            proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait(timeout=10)
-        proc.stderr.close()
+        _stop_chromium(proc)
         server.close()
         live.stop()
