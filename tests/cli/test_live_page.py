@@ -9,6 +9,7 @@ a copy to look at).
 from __future__ import annotations
 
 import base64
+import contextlib
 import json
 import os
 import shutil
@@ -200,27 +201,36 @@ def _page_devtools(proc: subprocess.Popen) -> DevTools:
     return dt
 
 
-def _stop_chromium(proc: subprocess.Popen) -> None:
-    proc.terminate()
+@contextlib.contextmanager
+def _live_in_chromium(tmp_path: Path, frames: int, *chromium_args: str):
+    """A live server on a clip of ``frames`` frames and a headless Chromium: ``(server, devtools)``."""
+    clip = tmp_path / "clip.mp4"
+    _clip(clip, frames=frames)
+    live = LiveEnhancer(str(clip), method=STRETCH, loop=True)
+    server = serve_live(live, "127.0.0.1", 0)
+    proc = _chromium(tmp_path, *chromium_args)
+    dt = None
     try:
-        proc.wait(timeout=10)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-        proc.wait(timeout=10)
-    proc.stderr.close()
+        dt = _page_devtools(proc)
+        yield server, dt
+    finally:
+        if dt is not None:
+            dt.close()
+        proc.terminate()
+        try:
+            proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait(timeout=10)
+        proc.stderr.close()
+        server.close()
+        live.stop()
 
 
 def test_live_page_refuses_a_rebound_name(tmp_path):
     """A page that rebinds its own name to 127.0.0.1 (DNS rebinding) gets 403, not the feed."""
-    clip = tmp_path / "clip.mp4"
-    _clip(clip, frames=15)
-    live = LiveEnhancer(str(clip), method=STRETCH, loop=True)
-    server = serve_live(live, "127.0.0.1", 0)
-    port = server.server_address[1]
-    proc = _chromium(tmp_path, "--host-resolver-rules=MAP rebind.test 127.0.0.1")
-    dt = None
-    try:
-        dt = _page_devtools(proc)
+    with _live_in_chromium(tmp_path, 15, "--host-resolver-rules=MAP rebind.test 127.0.0.1") as (server, dt):
+        port = server.server_address[1]
         dt.call("Page.navigate", url=f"http://rebind.test:{port}/")
         text = ""
         deadline = time.monotonic() + 30
@@ -233,23 +243,10 @@ def test_live_page_refuses_a_rebound_name(tmp_path):
         while time.monotonic() < deadline and not dt.evaluate("!!document.getElementById('enhanced')"):
             dt.pump(0.3)
         assert dt.evaluate("!!document.getElementById('enhanced')")
-    finally:
-        if dt is not None:
-            dt.close()
-        _stop_chromium(proc)
-        server.close()
-        live.stop()
 
 
 def test_live_page_shows_both_views_and_updating_figures(tmp_path):
-    clip = tmp_path / "clip.mp4"
-    _clip(clip)
-    live = LiveEnhancer(str(clip), method=STRETCH, loop=True)
-    server = serve_live(live, "127.0.0.1", 0)
-    proc = _chromium(tmp_path)
-    dt = None
-    try:
-        dt = _page_devtools(proc)
+    with _live_in_chromium(tmp_path, 45) as (server, dt):
         dt.call("Page.navigate", url=server.url)
         images_js = "JSON.stringify([...document.images].map(i => ({id: i.id, w: i.naturalWidth, h: i.naturalHeight})))"
         views = {}
@@ -280,9 +277,3 @@ def test_live_page_shows_both_views_and_updating_figures(tmp_path):
         png = cv2.imdecode(np.frombuffer(shot, np.uint8), cv2.IMREAD_COLOR)
         assert png is not None and png.shape[0] > 300 and png.std() > 10
         assert dt.errors() == []
-    finally:
-        if dt is not None:
-            dt.close()
-        _stop_chromium(proc)
-        server.close()
-        live.stop()
