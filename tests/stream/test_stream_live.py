@@ -190,8 +190,8 @@ def live_server(tmp_path):
     live = LiveEnhancer(str(clip), method="identity")
     servers = []
 
-    def start(**kw):
-        server = serve_live(live, "127.0.0.1", 0, **kw)
+    def start(port: int = 0, **kw):
+        server = serve_live(live, "127.0.0.1", port, **kw)
         servers.append(server)
         return server
 
@@ -305,3 +305,13 @@ def test_half_open_clients_are_closed_after_the_timeout_and_threads_stay_bounded
         for s in idle:
             s.close()
     assert peak[0] <= before + 8
+
+
+def test_on_port_80_a_host_without_port_is_the_same_host(live_server):
+    try:
+        server = live_server(port=80)
+    except OSError as exc:  # taken, or not allowed to bind below 1024
+        pytest.skip(f"cannot listen on 127.0.0.1:80: {exc}")
+    assert _get(80, "/stats.json", "localhost")[0] == 200
+    assert _get(80, "/stats.json", "127.0.0.1")[0] == 200
+    assert _get(80, "/stats.json", "evil.example")[0] == 403

@@ -529,7 +529,7 @@ class LiveServer(ThreadingHTTPServer):
             return f"forbidden: the request has no Host header (allowed: {allowed})\n"
         value = header.strip().lower()
         port = self.server_address[1]
-        if port == 80 and not value.endswith("]") and ":" not in value.rstrip("]"):
+        if port == 80 and (value.endswith("]") or ":" not in value):
             value = f"{value}:80"  # a browser leaves out the default port
         if value in self.allowed_hosts:
             return None
