@@ -306,3 +306,16 @@ def test_stale_partials_of_dead_runs_are_removed_and_live_ones_kept(tmp_path, ca
     assert remove_stale_partials(dst) == [dead]
     assert not dead.exists() and live.is_dir() and foreign.is_dir()
     assert remove_stale_partials(dst) == []
+
+
+def test_a_corrupt_ros2_sqlite_bag_is_a_bag_error_naming_it(tmp_path, camera_bag):
+    src, dst = tmp_path / "in_bag", tmp_path / "out_bag"
+    camera_bag(src, "ros2-sqlite3", {TOPIC: _frames(20, h=120, w=160)})
+    db = next(src.glob("*.db3"))
+    data = bytearray(db.read_bytes())
+    middle = len(data) // 2
+    data[middle:middle + 4000] = bytes(b ^ 0xFF for b in data[middle:middle + 4000])  # a damaged sector
+    db.write_bytes(bytes(data))
+    with pytest.raises(BagError, match="in_bag"):
+        process_bag(src, dst, method="identity")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["in_bag"]

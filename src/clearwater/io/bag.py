@@ -23,6 +23,7 @@ from __future__ import annotations
 import os
 import re
 import shutil
+import sqlite3
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -198,7 +199,13 @@ def _read_errors() -> tuple[type[BaseException], ...]:
     from rosbags.rosbag1 import ReaderError as Reader1Error
     from rosbags.rosbag2 import ReaderError as Reader2Error
 
-    return (AnyReaderError, Reader1Error, Reader2Error, OSError, EOFError, KeyError, IndexError, ValueError)
+    errors: tuple[type[BaseException], ...] = (AnyReaderError, Reader1Error, Reader2Error, sqlite3.Error, OSError,
+                                               EOFError, KeyError, IndexError, ValueError)
+    try:
+        import apsw  # what rosbags reads sqlite3 storage with, where it is installed
+    except ImportError:
+        return errors
+    return (*errors, apsw.Error)
 
 
 def _open_reader(src: Path, kind: str, link_dir: Path) -> Any:
@@ -357,7 +364,7 @@ def process_bag(
     from rosbags.rosbag1 import WriterError as Writer1Error
     from rosbags.rosbag2 import WriterError as Writer2Error
 
-    write_errors = (OSError, Writer1Error, Writer2Error, _sqlite_error())
+    write_errors = (OSError, Writer1Error, Writer2Error, sqlite3.Error)  # reading errors are BagErrors by now
     read_errors = _read_errors()
     staging = dst.parent / f".{dst.name}.partial-{os.getpid()}"
     target = staging / dst.name
@@ -416,12 +423,6 @@ def process_bag(
         _remove(staging)
     summaries = tuple(TopicSummary(t, out, msgtype, *counts[t]) for t, (out, msgtype) in plan.items())
     return BagSummary(dst, kind, summaries, copied)
-
-
-def _sqlite_error() -> type[BaseException]:
-    import sqlite3
-
-    return sqlite3.Error
 
 
 def _enhance(reader: Any, core: EnhancerCore, conn: Any, raw: bytes, msgtype: str, ts: Any, src: Path,
