@@ -199,13 +199,10 @@ def _read_errors() -> tuple[type[BaseException], ...]:
     from rosbags.rosbag1 import ReaderError as Reader1Error
     from rosbags.rosbag2 import ReaderError as Reader2Error
 
-    errors: tuple[type[BaseException], ...] = (AnyReaderError, Reader1Error, Reader2Error, sqlite3.Error, OSError,
-                                               EOFError, KeyError, IndexError, ValueError)
-    try:
-        import apsw  # what rosbags reads sqlite3 storage with, where it is installed
-    except ImportError:
-        return errors
-    return (*errors, apsw.Error)
+    import apsw  # rosbags reads sqlite3 storage with apsw (a dependency of rosbags)
+
+    return (AnyReaderError, Reader1Error, Reader2Error, apsw.Error, sqlite3.Error, OSError, EOFError, KeyError,
+            IndexError, ValueError)
 
 
 def _open_reader(src: Path, kind: str, link_dir: Path) -> Any:
