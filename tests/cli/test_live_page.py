@@ -9,6 +9,7 @@ a copy to look at).
 from __future__ import annotations
 
 import base64
+import contextlib
 import json
 import os
 import shutil
@@ -177,27 +178,75 @@ def _devtools_url(proc: subprocess.Popen, deadline: float) -> str:
     raise RuntimeError("chromium did not report its DevTools address")
 
 
-def test_live_page_shows_both_views_and_updating_figures(tmp_path):
-    clip = tmp_path / "clip.mp4"
-    _clip(clip)
-    live = LiveEnhancer(str(clip), method=STRETCH, loop=True)
-    server = serve_live(live, "127.0.0.1", 0)
-    proc = subprocess.Popen(
+def _chromium(tmp_path: Path, *args: str) -> subprocess.Popen:
+    return subprocess.Popen(
         [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
          "--disable-component-update", "--disable-sync", "--no-first-run", "--disable-extensions",
-         f"--user-data-dir={tmp_path / 'profile'}", "--remote-debugging-port=0", "--window-size=1200,800", "about:blank"],
+         f"--user-data-dir={tmp_path / 'profile'}", "--remote-debugging-port=0", "--window-size=1200,800", *args,
+         "about:blank"],
         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
     )
+
+
+def _page_devtools(proc: subprocess.Popen) -> DevTools:
+    """DevTools on the browser's page, with the Runtime, Log and Page domains on."""
+    browser_ws = _devtools_url(proc, time.monotonic() + 30)
+    port = browser_ws.split("://", 1)[1].split("/", 1)[0]
+    with urllib.request.urlopen(f"http://{port}/json/list", timeout=10) as response:
+        targets = json.load(response)
+    page = next(t for t in targets if t["type"] == "page")
+    dt = DevTools(page["webSocketDebuggerUrl"])
+    for domain in ("Runtime", "Log", "Page"):
+        dt.call(f"{domain}.enable")
+    return dt
+
+
+@contextlib.contextmanager
+def _live_in_chromium(tmp_path: Path, frames: int, *chromium_args: str):
+    """A live server on a clip of ``frames`` frames and a headless Chromium: ``(server, devtools)``."""
+    clip = tmp_path / "clip.mp4"
+    _clip(clip, frames=frames)
+    live = LiveEnhancer(str(clip), method=STRETCH, loop=True)
+    server = serve_live(live, "127.0.0.1", 0)
+    proc = _chromium(tmp_path, *chromium_args)
     dt = None
     try:
-        browser_ws = _devtools_url(proc, time.monotonic() + 30)
-        port = browser_ws.split("://", 1)[1].split("/", 1)[0]
-        with urllib.request.urlopen(f"http://{port}/json/list", timeout=10) as response:
-            targets = json.load(response)
-        page = next(t for t in targets if t["type"] == "page")
-        dt = DevTools(page["webSocketDebuggerUrl"])
-        for domain in ("Runtime", "Log", "Page"):
-            dt.call(f"{domain}.enable")
+        dt = _page_devtools(proc)
+        yield server, dt
+    finally:
+        if dt is not None:
+            dt.close()
+        proc.terminate()
+        try:
+            proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait(timeout=10)
+        proc.stderr.close()
+        server.close()
+        live.stop()
+
+
+def test_live_page_refuses_a_rebound_name(tmp_path):
+    """A page that rebinds its own name to 127.0.0.1 (DNS rebinding) gets 403, not the feed."""
+    with _live_in_chromium(tmp_path, 15, "--host-resolver-rules=MAP rebind.test 127.0.0.1") as (server, dt):
+        port = server.server_address[1]
+        dt.call("Page.navigate", url=f"http://rebind.test:{port}/")
+        text = ""
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline and "forbidden" not in text:
+            dt.pump(0.3)
+            text = dt.evaluate("document.body ? document.body.innerText : ''") or ""
+        assert "forbidden: Host 'rebind.test:" in text
+        assert dt.evaluate("document.images.length") == 0  # no view was served
+        dt.call("Page.navigate", url=server.url)  # the bound address still works in the same browser
+        while time.monotonic() < deadline and not dt.evaluate("!!document.getElementById('enhanced')"):
+            dt.pump(0.3)
+        assert dt.evaluate("!!document.getElementById('enhanced')")
+
+
+def test_live_page_shows_both_views_and_updating_figures(tmp_path):
+    with _live_in_chromium(tmp_path, 45) as (server, dt):
         dt.call("Page.navigate", url=server.url)
         images_js = "JSON.stringify([...document.images].map(i => ({id: i.id, w: i.naturalWidth, h: i.naturalHeight})))"
         views = {}
@@ -228,15 +277,3 @@ def test_live_page_shows_both_views_and_updating_figures(tmp_path):
         png = cv2.imdecode(np.frombuffer(shot, np.uint8), cv2.IMREAD_COLOR)
         assert png is not None and png.shape[0] > 300 and png.std() > 10
         assert dt.errors() == []
-    finally:
-        if dt is not None:
-            dt.close()
-        proc.terminate()
-        try:
-            proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait(timeout=10)
-        proc.stderr.close()
-        server.close()
-        live.stop()
