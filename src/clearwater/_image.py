@@ -30,15 +30,15 @@ def check_image(image: np.ndarray, *, name: str = "image", allow_gray: bool = Tr
     Raises
     ------
     TypeError
-        If ``image`` is not an array of a supported dtype.
+        If ``image`` is not a numpy array.
     ValueError
-        If the shape is not ``(H, W, 3)`` (or ``(H, W)`` where allowed), a side is 0,
+        If the dtype is not uint8, float32 or float64, the shape is not ``(H, W, 3)`` (or ``(H, W)`` where allowed), a side is 0,
         or a float image holds NaN or values outside 0..1.
     """
     if not isinstance(image, np.ndarray):
         raise TypeError(f"{name} must be a numpy array, got {type(image).__name__}")
     if image.dtype not in (np.uint8, np.float32, np.float64):
-        raise TypeError(f"{name} must be uint8 (0..255) or float32/float64 (0..1), got dtype {image.dtype}")
+        raise ValueError(f"{name} must be uint8 (0..255) or float32/float64 (0..1), got dtype {image.dtype}")
     shapes = "(H, W, 3) or (H, W)" if allow_gray else "(H, W, 3)"
     if image.ndim == 3 and image.shape[2] == 3:
         pass

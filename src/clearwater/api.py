@@ -43,7 +43,11 @@ def enhance(image: np.ndarray, method: str = DEFAULT_METHOD, reference: bool = F
     Raises
     ------
     ValueError
-        Unknown method or parameter (the message lists the valid ones), or a bad image.
+        Unknown method or parameter (the message lists the valid ones), or a bad image
+        (a dtype other than uint8/float32/float64, a wrong shape, an empty side, or
+        float values outside 0..1).
+    TypeError
+        ``image`` is not a numpy array.
     """
     m = get_method(method)
     values = m.resolve(params)

@@ -47,7 +47,7 @@ def test_enhance_rejects_out_of_range_float_and_bad_shapes():
         clearwater.enhance(np.full((2, 2, 3), 2.0, np.float32), method="identity")
     with pytest.raises(ValueError, match=r"shape \(H, W, 3\)"):
         clearwater.enhance(np.zeros((2, 2, 4), np.uint8), method="identity")
-    with pytest.raises(TypeError, match="dtype int64"):
+    with pytest.raises(ValueError, match="dtype int64"):  # as enhance's docstring says: a bad image
         clearwater.enhance(np.zeros((2, 2, 3), np.int64), method="identity")
 
 

@@ -30,6 +30,7 @@ from __future__ import annotations
 import io
 import os
 import re
+import stat
 import struct
 import tempfile
 import threading
@@ -37,6 +38,7 @@ import warnings
 import zlib
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable
 
 import cv2
 import numpy as np
@@ -51,6 +53,7 @@ __all__ = [
     "ImageReadError",
     "ImageWriteError",
     "format_from_suffix",
+    "max_file_bytes",
     "read_image",
     "read_image_with_meta",
     "write_image",
@@ -82,7 +85,18 @@ _EXIF_ORIENTATION = 0x0112
 #: 8-bit <-> 16-bit scale: 65535 / 255 = 257 exactly.
 _U8_TO_U16 = 257
 
+#: The most bytes one pixel takes in any layout read: four channels of 32-bit float.
+_MAX_BYTES_PER_PIXEL = 16
+#: Room for what a file holds besides its pixels (EXIF, ICC profile, XMP, thumbnails).
+_METADATA_BYTES = 16 * 1024 * 1024
+
 _PIL_LOCK = threading.Lock()
+
+
+def max_file_bytes(max_pixels: int) -> int:
+    """The largest file read for an image of at most ``max_pixels`` pixels: stored
+    uncompressed in the widest layout read (16 bytes a pixel), plus 16 MiB of metadata."""
+    return _MAX_BYTES_PER_PIXEL * int(max_pixels) + _METADATA_BYTES
 
 
 @dataclass(frozen=True)
@@ -96,7 +110,7 @@ class ImageMeta:
     format : str
         ``jpeg``, ``png``, ``tiff``, ``bmp`` or ``webp`` (from the file's signature).
     bit_depth : int
-        8 or 16 bits per sample.
+        8 or 16 bits per integer sample; 32 for a float32 TIFF.
     gray : bool
         The file had one colour channel (the RGB array repeats it three times).
     alpha : ndarray or None
@@ -105,6 +119,9 @@ class ImageMeta:
         The EXIF orientation (1..8) that was applied; 1 when there was none.
     width, height : int
         Size of the upright image.
+    frames : int
+        How many frames the file holds (pages of a TIFF, frames of an APNG); only
+        the first is read.
     """
 
     path: Path
@@ -115,6 +132,7 @@ class ImageMeta:
     orientation: int
     width: int
     height: int
+    frames: int = 1
 
 
 def format_from_suffix(path: str | Path) -> str:
@@ -129,32 +147,46 @@ def format_from_suffix(path: str | Path) -> str:
 # ----------------------------------------------------------------------------- reading
 
 
-def read_image(path: str | Path, *, max_pixels: int = DEFAULT_MAX_PIXELS) -> np.ndarray:
-    """Read an image file as RGB ``(H, W, 3)``: uint8, or float32 0..1 for 16-bit files.
+def read_image(path: str | Path, *, max_pixels: int = DEFAULT_MAX_PIXELS, allow_corrupt: bool = False) -> np.ndarray:
+    """Read an image file as RGB ``(H, W, 3)``: uint8, or float32 0..1 for 16-bit and float files.
 
     Raises
     ------
     ImageReadError
-        Missing, empty, not an image, truncated or corrupt, or over ``max_pixels``;
-        the message names the file and the reason.
+        Missing, not a regular file, empty, not an image, truncated or corrupt, or over
+        ``max_pixels``; the message names the file and the reason.
     """
-    return read_image_with_meta(path, max_pixels=max_pixels)[0]
+    return read_image_with_meta(path, max_pixels=max_pixels, allow_corrupt=allow_corrupt)[0]
 
 
-def read_image_with_meta(path: str | Path, *, max_pixels: int = DEFAULT_MAX_PIXELS) -> tuple[np.ndarray, ImageMeta]:
+def read_image_with_meta(
+    path: str | Path,
+    *,
+    max_pixels: int = DEFAULT_MAX_PIXELS,
+    allow_corrupt: bool = False,
+    check_size: Callable[[int, int], None] | None = None,
+) -> tuple[np.ndarray, ImageMeta]:
     """Read an image file as RGB, with what else the file held (see :class:`ImageMeta`).
 
     Parameters
     ----------
     path : str or Path
         A JPEG, PNG, TIFF, BMP or WebP file (recognised by its signature, not its name).
+        Only regular files are read: a FIFO, device or socket is refused without being
+        opened, and so is a file larger than :func:`max_file_bytes` of ``max_pixels``.
     max_pixels : int
         Refuse images with more pixels than this, read from the header before decoding.
+    allow_corrupt : bool
+        Decode a JPEG whose entropy-coded data libjpeg reports as corrupt (it fills
+        what it cannot decode) instead of refusing it.
+    check_size : callable, optional
+        ``check_size(width, height)`` is called with the header's size before decoding;
+        a ``ValueError`` it raises becomes the ``ImageReadError`` (its text the reason).
 
     Returns
     -------
     rgb : ndarray
-        ``(H, W, 3)`` uint8 (8-bit file) or float32 in 0..1 (16-bit file), upright.
+        ``(H, W, 3)`` uint8 (8-bit file) or float32 in 0..1 (16-bit or float file), upright.
     meta : ImageMeta
 
     Raises
@@ -165,14 +197,7 @@ def read_image_with_meta(path: str | Path, *, max_pixels: int = DEFAULT_MAX_PIXE
     if isinstance(max_pixels, bool) or not isinstance(max_pixels, (int, np.integer)) or max_pixels < 1:
         raise ValueError(f"max_pixels must be a positive integer, got {max_pixels!r}")
     path = Path(path)
-    if not path.exists():
-        raise ImageReadError(path, "no such file")
-    if path.is_dir():
-        raise ImageReadError(path, "is a folder, not an image file")
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise ImageReadError(path, f"cannot be read ({exc.strerror or exc})") from None
+    data = _read_regular_file(path, max_file_bytes(max_pixels), max_pixels)
     if not data:
         raise ImageReadError(path, "is empty (0 bytes)")
 
@@ -186,8 +211,17 @@ def read_image_with_meta(path: str | Path, *, max_pixels: int = DEFAULT_MAX_PIXE
         raise ImageReadError(
             path, f"{width}x{height} = {width * height:,} pixels is over the limit of {max_pixels:,} (--max-pixels)"
         )
+    if check_size is not None:
+        try:
+            check_size(width, height)
+        except ValueError as exc:
+            raise ImageReadError(path, str(exc)) from None
 
-    decoded = _tiff_rgba8(path, data) if fmt == "tiff" else None
+    decoded = None
+    if fmt == "tiff":
+        decoded = _tiff_rgba8(path, data)
+    elif fmt == "jpeg":
+        decoded = _decode_jpeg(path, data, allow_corrupt=allow_corrupt)
     if decoded is None:
         decoded = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_UNCHANGED)
     if decoded is None:
@@ -214,8 +248,127 @@ def read_image_with_meta(path: str | Path, *, max_pixels: int = DEFAULT_MAX_PIXE
         orientation=orientation,
         width=int(rgb.shape[1]),
         height=int(rgb.shape[0]),
+        frames=_frame_count(fmt, data),
     )
     return rgb, meta
+
+
+#: What ``stat`` calls each kind of file that is not a regular file, for the message.
+_FILE_KINDS = (
+    (stat.S_ISFIFO, "a FIFO (named pipe)"),
+    (stat.S_ISCHR, "a character device"),
+    (stat.S_ISBLK, "a block device"),
+    (stat.S_ISSOCK, "a socket"),
+    (stat.S_ISDIR, "a folder"),
+)
+
+
+def _kind_of(mode: int) -> str | None:
+    """What a non-regular file is, from its ``st_mode``; None for a regular file."""
+    if stat.S_ISREG(mode):
+        return None
+    return next((name for test, name in _FILE_KINDS if test(mode)), "not a regular file")
+
+
+def _read_regular_file(path: Path, max_bytes: int, max_pixels: int) -> bytes:
+    """The bytes of a regular file, at most ``max_bytes``; anything else is refused.
+
+    The kind is checked with ``stat`` before opening (opening a FIFO blocks until a
+    writer comes, a device may be endless), then again on the open descriptor, which is
+    opened non-blocking so that a file swapped for a FIFO in between cannot hang us.
+    """
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        if os.path.islink(path):
+            raise ImageReadError(path, f"is a symbolic link to a missing file ({os.readlink(path)})") from None
+        raise ImageReadError(path, "no such file") from None
+    except OSError as exc:
+        raise ImageReadError(path, f"cannot be read ({exc.strerror or exc})") from None
+    kind = _kind_of(st.st_mode)
+    if kind == "a folder":
+        raise ImageReadError(path, "is a folder, not an image file")
+    if kind is not None:
+        raise ImageReadError(path, f"is {kind}, not a regular file")
+    too_big = f"more than an image of {max_pixels:,} pixels can take ({max_bytes:,}; --max-pixels)"
+    if st.st_size > max_bytes:
+        raise ImageReadError(path, f"is {st.st_size:,} bytes, {too_big}")
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+    except OSError as exc:
+        raise ImageReadError(path, f"cannot be read ({exc.strerror or exc})") from None
+    try:
+        kind = _kind_of(os.fstat(fd).st_mode)
+        if kind is not None:
+            raise ImageReadError(path, f"is {kind}, not a regular file")
+        chunks = []
+        left = max_bytes + 1  # one more than allowed: a file that grew is seen as too big
+        while left > 0:
+            chunk = os.read(fd, min(left, 1 << 24))
+            if not chunk:
+                break
+            chunks.append(chunk)
+            left -= len(chunk)
+    except OSError as exc:
+        raise ImageReadError(path, f"cannot be read ({exc.strerror or exc})") from None
+    finally:
+        os.close(fd)
+    data = b"".join(chunks)
+    if len(data) > max_bytes:
+        raise ImageReadError(path, f"is over {max_bytes:,} bytes, {too_big}")
+    return data
+
+
+def _decode_jpeg(path: Path, data: bytes, *, allow_corrupt: bool) -> np.ndarray | None:
+    """JPEG decoded by libjpeg-turbo (simplejpeg) as BGR or gray; None for CMYK/YCCK,
+    which OpenCV converts (after the same strict check here).
+
+    libjpeg treats damaged entropy-coded data (a bit flip desynchronises the Huffman
+    codes) as a warning: it fills what it cannot decode and prints "Corrupt JPEG data"
+    to stderr, which OpenCV passes over. simplejpeg's ``strict`` mode turns those
+    warnings into a ValueError with libjpeg's text, the reason named here. Its pixels
+    equal OpenCV's (both are libjpeg-turbo with the same DCT and upsampling).
+    """
+    import simplejpeg
+
+    def decode(strict: bool) -> np.ndarray | None:
+        colorspace = simplejpeg.decode_jpeg_header(data)[2]
+        if colorspace in ("CMYK", "YCCK"):
+            simplejpeg.decode_jpeg(data, colorspace="CMYK", strict=strict)
+            return None
+        return simplejpeg.decode_jpeg(data, colorspace="GRAY" if colorspace == "Gray" else "BGR", strict=strict)
+
+    def why(exc: ValueError) -> str:
+        return str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+
+    try:
+        return decode(strict=not allow_corrupt)
+    except ValueError as exc:
+        reason = why(exc)
+    if not allow_corrupt:
+        try:  # a warning (damaged data, filled in) or a fatal error (no image at all)?
+            decode(strict=False)
+        except ValueError as exc:
+            reason = why(exc)
+        else:
+            raise ImageReadError(path, f"corrupt JPEG data ({reason}); --allow-corrupt decodes it anyway")
+    raise ImageReadError(path, f"corrupt JPEG ({reason})")
+
+
+def _frame_count(fmt: str, data: bytes) -> int:
+    """Frames in the file: an APNG's acTL count, a TIFF's pages; 1 for everything else."""
+    if fmt == "png":
+        at = data.find(b"acTL", 8)
+        idat = data.find(b"IDAT", 8)
+        if at != -1 and (idat == -1 or at < idat) and len(data) >= at + 8:
+            return max(1, struct.unpack(">I", data[at + 4 : at + 8])[0])
+        return 1
+    if fmt == "tiff":
+        try:
+            return int(_with_pillow(data, lambda im: getattr(im, "n_frames", 1)))
+        except Exception:  # noqa: BLE001 - a page count we cannot read: the first page was read
+            return 1
+    return 1
 
 
 def _sniff_format(data: bytes) -> str | None:
@@ -377,15 +530,45 @@ def _with_pillow(data: bytes, fn):
 
 
 def _tiff_size(path: Path, data: bytes) -> tuple[int, int]:
-    """TIFF: size from the first IFD, read by Pillow (header only)."""
+    """TIFF: size from the first IFD, read by Pillow (header only), or from the IFD's
+    ImageWidth / ImageLength tags where Pillow does not know the layout (float RGB)."""
     from PIL import Image, UnidentifiedImageError
 
     try:
         return _with_pillow(data, lambda im: im.size)
     except Image.DecompressionBombError as exc:
         raise ImageReadError(path, f"over Pillow's decompression-bomb limit ({exc})") from None
-    except (UnidentifiedImageError, OSError, SyntaxError, ValueError, Warning) as exc:
+    except UnidentifiedImageError:
+        size = _tiff_ifd_size(data)
+        if size is None:
+            raise ImageReadError(path, "corrupt TIFF header (no ImageWidth and ImageLength in its first IFD)") from None
+        return size
+    except (OSError, SyntaxError, ValueError, Warning) as exc:
         raise ImageReadError(path, f"corrupt TIFF header ({exc})") from None
+
+
+#: TIFF 6.0 tags ImageWidth and ImageLength, and the field types SHORT and LONG.
+_TIFF_WIDTH, _TIFF_LENGTH = 256, 257
+_TIFF_SHORT, _TIFF_LONG = 3, 4
+
+
+def _tiff_ifd_size(data: bytes) -> tuple[int, int] | None:
+    """``(width, height)`` from the first IFD of a TIFF (TIFF 6.0, section 2), or None."""
+    order = "<" if data[:2] == b"II" else ">"
+    try:
+        (ifd,) = struct.unpack(order + "I", data[4:8])
+        (count,) = struct.unpack(order + "H", data[ifd : ifd + 2])
+        found: dict[int, int] = {}
+        for i in range(count):
+            entry = data[ifd + 2 + 12 * i : ifd + 14 + 12 * i]
+            tag, kind = struct.unpack(order + "HH", entry[:4])
+            if tag in (_TIFF_WIDTH, _TIFF_LENGTH) and kind in (_TIFF_SHORT, _TIFF_LONG):
+                found[tag] = struct.unpack(order + ("H" if kind == _TIFF_SHORT else "I"), entry[8 : 10 if kind == _TIFF_SHORT else 12])[0]
+    except struct.error:
+        return None
+    if len(found) != 2:
+        return None
+    return found[_TIFF_WIDTH], found[_TIFF_LENGTH]
 
 
 def _tiff_rgba8(path: Path, data: bytes) -> np.ndarray | None:
@@ -395,8 +578,12 @@ def _tiff_rgba8(path: Path, data: bytes) -> np.ndarray | None:
     colour by an unassociated alpha (ExtraSamples = 2, as Pillow and most tools write
     it): the colour would not come back as stored. Pillow returns the stored samples.
     """
+    from PIL import UnidentifiedImageError
+
     try:
         rgba = _with_pillow(data, lambda im: np.asarray(im.convert("RGBA")) if im.mode == "RGBA" else None)
+    except UnidentifiedImageError:  # a layout Pillow does not read (float RGB): OpenCV's
+        return None
     except (OSError, SyntaxError, ValueError, Warning) as exc:
         raise ImageReadError(path, f"TIFF data could not be decoded ({exc})") from None
     return None if rgba is None else np.ascontiguousarray(rgba[:, :, [2, 1, 0, 3]])
@@ -450,13 +637,30 @@ def apply_orientation(image: np.ndarray, orientation: int) -> np.ndarray:
 
 
 def _split_channels(path: Path, decoded: np.ndarray) -> tuple[np.ndarray, np.ndarray | None, bool, int]:
-    """OpenCV's BGR(A)/gray uint8/uint16 -> (RGB in the contract, alpha, gray, bit depth)."""
+    """OpenCV's BGR(A)/gray uint8/uint16/float -> (RGB in the contract, alpha, gray, bit depth).
+
+    Float samples (a float32 or float64 TIFF) are read as float32 when they lie in 0..1,
+    the contract's float range; anything else (HDR values, NaN) is refused, not clipped.
+    """
     if decoded.dtype == np.uint8:
         bit_depth = 8
     elif decoded.dtype == np.uint16:
         bit_depth = 16
+    elif decoded.dtype in (np.float32, np.float64):
+        bit_depth = 32
+        name = f"{decoded.dtype}"
+        decoded = decoded.astype(np.float32, copy=False)
+        if not np.isfinite(decoded).all():
+            raise ImageReadError(path, f"{name} TIFF holds NaN or infinite samples; float images are read within 0..1")
+        lo, hi = float(decoded.min()), float(decoded.max())
+        if lo < 0.0 or hi > 1.0:
+            raise ImageReadError(
+                path, f"{name} TIFF samples span {lo:.4g}..{hi:.4g}; float images are read only within 0..1"
+            )
     else:
-        raise ImageReadError(path, f"unsupported sample type {decoded.dtype} (8- and 16-bit integer images are read)")
+        raise ImageReadError(
+            path, f"unsupported sample type {decoded.dtype} (8- and 16-bit integer and 0..1 float images are read)"
+        )
     alpha = None
     gray = False
     if decoded.ndim == 2:
@@ -503,9 +707,10 @@ def write_image(
         uint8 0..255 or float 0..1, ``(H, W, 3)`` RGB or ``(H, W)`` gray.
     meta : ImageMeta, optional
         From :func:`read_image_with_meta`: its bit depth and alpha are used unless given here.
-    bit_depth : {8, 16}, optional
-        Bits per sample. Default: ``meta.bit_depth``; without meta, 16 for a float image
-        going to PNG/TIFF (so a 16-bit source survives a round trip), else 8.
+    bit_depth : {8, 16, 32}, optional
+        Bits per sample, 32 being float32 samples (TIFF only). Default: ``meta.bit_depth``;
+        without meta, 16 for a float image going to PNG/TIFF (so a 16-bit source survives
+        a round trip), else 8.
     alpha : ndarray, optional
         ``(H, W)`` alpha (uint8, uint16 or float 0..1), written as stored at the output
         bit depth. Default: ``meta.alpha``.
@@ -533,8 +738,10 @@ def write_image(
             bit_depth = meta.bit_depth
         else:
             bit_depth = 16 if image.dtype != np.uint8 and fmt in _SIXTEEN_BIT_FORMATS else 8
-    if bit_depth not in (8, 16):
-        raise ImageWriteError(path, f"bit_depth must be 8 or 16, got {bit_depth!r}")
+    if bit_depth not in (8, 16, 32):
+        raise ImageWriteError(path, f"bit_depth must be 8, 16 or 32 (float, TIFF only), got {bit_depth!r}")
+    if bit_depth == 32 and fmt != "tiff":
+        raise ImageWriteError(path, f"{fmt.upper()} cannot hold float samples; use .tif, or bit_depth=8 or 16")
     if bit_depth == 16 and fmt not in _SIXTEEN_BIT_FORMATS:
         raise ImageWriteError(
             path, f"{fmt.upper()} cannot hold 16 bits per sample; use .png or .tif, or bit_depth=8"
@@ -618,7 +825,14 @@ def replacement_mode(path: Path) -> int:
 
 
 def _to_depth(values: np.ndarray, bit_depth: int) -> np.ndarray:
-    """uint8 / uint16 / float 0..1 samples -> uint8 or uint16 (``rint``, clipped)."""
+    """uint8 / uint16 / float 0..1 samples -> uint8 or uint16 (``rint``, clipped), or
+    float32 0..1 for ``bit_depth`` 32."""
+    if bit_depth == 32:
+        if values.dtype == np.uint8:
+            return values.astype(np.float32) / np.float32(255.0)
+        if values.dtype == np.uint16:
+            return values.astype(np.float32) / np.float32(65535.0)
+        return np.clip(values, 0.0, 1.0).astype(np.float32)
     if bit_depth == 8:
         if values.dtype == np.uint16:
             return np.rint(values / float(_U8_TO_U16)).astype(np.uint8)
