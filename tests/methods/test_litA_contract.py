@@ -146,9 +146,17 @@ def test_litA_flat_images_unchanged(name, level):
     np.testing.assert_allclose(out.astype(int), level, atol=1)
 
 
-def test_litA_white_patch_maps_a_flat_gray_to_white():
+def test_litA_white_patch_maps_the_brightest_value_to_white():
     img = np.full((4, 5, 3), (97, 60, 200), np.uint8)
-    np.testing.assert_array_equal(clearwater.enhance(img, "white-patch"), 255)
+    img[0, 0] = (40, 20, 100)  # one darker pixel: the rest is the brightest patch
+    out = clearwater.enhance(img, "white-patch")
+    np.testing.assert_array_equal(out[1:], 255)
+
+
+def test_litA_white_patch_keeps_a_flat_frame_it_has_no_patch_in():
+    # every pixel as bright as the rest: no patch stands out as the white
+    img = np.full((4, 5, 3), (97, 60, 200), np.uint8)
+    np.testing.assert_array_equal(clearwater.enhance(img, "white-patch"), img)
 
 
 @pytest.mark.parametrize("name", LIT_A)

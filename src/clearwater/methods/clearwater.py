@@ -162,11 +162,13 @@ def _checked_stats(stats: dict) -> dict[str, np.ndarray]:
 
 
 def _span(low: np.ndarray, high: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Stretch limits widened, about their middle, to at least MIN_SPAN."""
+    """Stretch limits widened to at least MIN_SPAN so that their middle ``m`` keeps its
+    level: ``low = m (1 - MIN_SPAN)``, which the stretch maps to 0 and ``m`` to ``m``
+    (widened about ``m`` itself, a flat channel went to 0.5: black to grey 110)."""
     span = high - low
     narrow = span < MIN_SPAN
     mid = 0.5 * (low + high)
-    low = np.where(narrow, mid - 0.5 * MIN_SPAN, low)
+    low = np.where(narrow, mid * (1.0 - MIN_SPAN), low)
     span = np.where(narrow, MIN_SPAN, span)
     return low, span
 

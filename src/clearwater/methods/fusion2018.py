@@ -93,8 +93,16 @@ def fusion_weight(rgb: np.ndarray, lab: np.ndarray) -> np.ndarray:
 
 
 def fuse(balanced: np.ndarray, p: dict[str, Any], lab_of) -> np.ndarray:
-    """Steps 3-6 on the white-balanced float image; ``lab_of`` converts an input to L*a*b*."""
+    """Steps 3-6 on the white-balanced float image; ``lab_of`` converts an input to L*a*b*.
+
+    A flat image (every channel one value) is returned as it is: it has no contrast for
+    the gamma input to increase and no detail for the sharpened one, every weight map is
+    zero, and the fusion would only average two tone curves (black would become 32).
+    """
     dt = balanced.dtype
+    flat = balanced.reshape(-1, balanced.shape[-1])
+    if (flat.min(axis=0) == flat.max(axis=0)).all():
+        return balanced
     first = np.power(balanced, dt.type(p["gamma"]))
     second = normalized_unsharp_mask(balanced, sigma=p["sigma"])
     inputs = [first, second]

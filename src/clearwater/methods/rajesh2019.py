@@ -544,8 +544,8 @@ def _chain_first_pass(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool,
         blur = cv2.sepFilter2D(src, -1, g, g, dst=_buffer("rgb_b", frame.shape, np.uint8), borderType=cv2.BORDER_REFLECT_101)
         # a separate output: writing S over the blur it reads made the pass 3.5x slower
         dst = np.empty(frame.shape, np.uint8)
-    else:
-        blur = dst = src
+    else:  # S is the source, never written; a read-only frame (np.frombuffer) is copied: S's type must be writable
+        blur = dst = src = src if src.flags.writeable else src.copy()
     _fused.sharpen_and_pool(
         src.reshape(-1), blur.reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd, f, amount, threshold, sharpen, graysum, smin,
         gray2sum,

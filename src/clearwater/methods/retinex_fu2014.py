@@ -40,6 +40,9 @@ gives, so the darkening is image-dependent in their code; their local (reflectan
 enhancement is not reproduced. The worst images score about 21 dB (U45 34, hazy) while
 the median image scores about 27.
 
+A frame of one lightness has no illumination distribution to equalise (the
+equalisation would lift any level to ``l_max``: grey 128 to 226), so its L* is kept.
+
 The per-channel correction limits are the global statistic that a stream smooths.
 """
 
@@ -78,6 +81,8 @@ MIN_ILLUMINATION = 1e-3
 def enhance_lightness(lightness: np.ndarray, p: dict[str, Any]) -> np.ndarray:
     """Steps 2-3 on L* (0..100): ``L' = R * l_max * equalize(I)^gamma``, clipped to 0..100."""
     dt = lightness.dtype
+    if lightness.min() == lightness.max():  # one level: no illumination to equalise, L* is kept
+        return np.clip(lightness, 0.0, 100.0).astype(dt, copy=False)
     s = lightness * dt.type(0.01)
     illum = np.maximum(smooth_illumination(s, alpha=p["alpha"]), dt.type(MIN_ILLUMINATION))
     reflect = np.maximum(s, dt.type(0.0)) / illum

@@ -8,7 +8,9 @@ mapped to full scale: ``g_c = 1 / w_c`` with ``w_c = max over pixels of I_c``. T
 paper uses the maximum itself (``percentile=100``, the default); a lower percentile
 makes the estimate robust to a few clipped or specular pixels (a common variant, not
 the paper's). A channel whose white is below ``MIN_WHITE`` (black) keeps gain 1, and
-gains are capped at ``max_gain``. The white point is the global statistic.
+gains are capped at ``max_gain``. A channel of one level has no brightest patch to
+take for white (every pixel is as bright as the rest: a flat grey frame would turn
+white), so its white is 1, gain 1. The white point is the global statistic.
 """
 
 from __future__ import annotations
@@ -24,10 +26,14 @@ MIN_WHITE = 1e-6
 
 
 def white_point(image: np.ndarray, *, percentile: float) -> np.ndarray:
-    """Per-channel white in 0..1: the maximum (``percentile=100``) or that percentile."""
+    """Per-channel white in 0..1: the maximum (``percentile=100``) or that percentile;
+    1 for a channel of one level (no patch stands out as white)."""
     if percentile >= 100.0:
-        return estimate_white(image, method="white-patch")
-    return estimate_white(image, method="percentile", percentile=percentile)
+        white = estimate_white(image, method="white-patch")
+    else:
+        white = estimate_white(image, method="percentile", percentile=percentile)
+    pixels = image.reshape(-1, 3)
+    return np.where(pixels.min(axis=0) == pixels.max(axis=0), 1.0, white)
 
 
 def white_patch_gains(white: np.ndarray, *, max_gain: float) -> np.ndarray:

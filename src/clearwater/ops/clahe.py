@@ -11,6 +11,11 @@ Clip limits: OpenCV's ``clipLimit`` ``c`` clips each tile's 256-bin histogram at
 
 so the thesis' 0.53 is OpenCV 136.15 (almost no clipping: close to plain AHE), and
 MATLAB's default 0.01 is OpenCV 3.55. :func:`matlab_clip_limit` does the conversion.
+
+A channel of one level has nothing to equalise, and CLAHE's arithmetic would move it:
+clipping gives the single bin's excess to all 256 bins, so black maps to about 42, and
+a 1x1 image's one pixel is the whole CDF, so it maps to 255. Such a channel (or L*) is
+returned unchanged by :func:`clahe`, :func:`clahe_lab` and :func:`clahe_lab_continuous`.
 """
 
 from __future__ import annotations
@@ -51,12 +56,20 @@ def _check_params(clip_limit: float, tile_grid) -> tuple[float, tuple[int, int]]
     return float(clip_limit), (tx, ty)
 
 
+def _one_level(levels: np.ndarray) -> bool:
+    """Whether a channel holds a single level (a histogram of one bin)."""
+    return bool(levels.min() == levels.max())
+
+
 def clahe(channel: np.ndarray, *, clip_limit: float = 2.0, tile_grid: tuple[int, int] = (8, 8)) -> np.ndarray:
-    """CLAHE of one uint8 channel ``(H, W)`` with OpenCV; ``tile_grid`` is (columns, rows)."""
+    """CLAHE of one uint8 channel ``(H, W)`` with OpenCV; ``tile_grid`` is (columns, rows).
+    A channel of one level comes back unchanged (a copy)."""
     a = np.asarray(channel)
     if a.dtype != np.uint8 or a.ndim != 2 or a.size == 0:
         raise ValueError(f"channel must be a non-empty uint8 (H, W) array, got {a.dtype} {a.shape}")
     c, grid = _check_params(clip_limit, tile_grid)
+    if _one_level(a):
+        return a.copy()
     return cv2.createCLAHE(clipLimit=c, tileGridSize=grid).apply(np.ascontiguousarray(a))
 
 
@@ -77,12 +90,16 @@ def clahe_lab(image: np.ndarray, *, clip_limit: float = 2.0, tile_grid: tuple[in
     op = cv2.createCLAHE(clipLimit=c, tileGridSize=grid)
     if a.dtype == np.uint8:
         lab = cv2.cvtColor(np.ascontiguousarray(a), cv2.COLOR_RGB2LAB)
+        if _one_level(lab[..., 0]):
+            return a.copy()
         lab[..., 0] = op.apply(np.ascontiguousarray(lab[..., 0]))
         return cv2.cvtColor(lab, cv2.COLOR_LAB2RGB)
     if a.dtype not in (np.float32, np.float64):
         raise TypeError(f"image must be uint8 or float32/float64, got dtype {a.dtype}")
     lab = srgb_to_lab(a)
     level = np.clip(np.rint(lab[..., 0] * (255.0 / 100.0)), 0, 255).astype(np.uint8)
+    if _one_level(level):
+        return a.copy()
     lab[..., 0] = op.apply(level) * (100.0 / 255.0)
     return np.clip(lab_to_srgb(lab), 0.0, 1.0).astype(a.dtype)
 
@@ -173,6 +190,9 @@ def clahe_lab_continuous(image: np.ndarray, *, clip_limit: float = 2.0, tile_gri
     x = a.astype(np.float64) / 255.0 if a.dtype == np.uint8 else a.astype(np.float64)
     lab = srgb_to_lab(x)
     level = np.clip(lab[..., 0] * (255.0 / 100.0), 0.0, 255.0)
-    luts, th, tw = clahe_tile_luts(np.rint(level).astype(np.uint8), clip_limit=clip_limit, tile_grid=tile_grid)
+    quantised = np.rint(level).astype(np.uint8)
+    if _one_level(quantised):  # one histogram bin: nothing to equalise
+        return np.clip(x, 0.0, 1.0)
+    luts, th, tw = clahe_tile_luts(quantised, clip_limit=clip_limit, tile_grid=tile_grid)
     lab[..., 0] = clahe_apply(level, luts, th, tw) * (100.0 / 255.0)
     return np.clip(lab_to_srgb(lab), 0.0, 1.0)
