@@ -1,5 +1,5 @@
 """Image reading of hostile input: bit flips, FIFOs, devices, sockets, oversized files,
-float TIFFs and multi-frame files. Every bad file is built here."""
+float TIFFs and multi-frame files. Every bad file is built by the tests."""
 
 from __future__ import annotations
 
@@ -14,49 +14,9 @@ import pytest
 from PIL import Image
 
 import clearwater
+from badfiles import bit_flipped_jpeg, photo
 from clearwater.io import image as image_io
 from clearwater.io.image import ImageReadError, read_image, read_image_with_meta, write_image
-
-
-def _photo(h: int = 96, w: int = 128) -> np.ndarray:
-    yy, xx = np.mgrid[0:h, 0:w]
-    base = np.stack([2 * xx, 2 * yy, xx + yy], axis=-1).astype(float)
-    return np.clip(base + np.random.default_rng(0).normal(0, 12, base.shape), 0, 255).astype(np.uint8)
-
-
-def _scan_ranges(data: bytes) -> list[tuple[int, int]]:
-    """``[start, end)`` of the entropy-coded data of every scan (after each SOS header,
-    up to the next marker that is neither a stuffed 0x00 nor RSTn)."""
-    ranges, pos = [], 0
-    while (sos := data.find(b"\xff\xda", pos)) != -1:
-        start = sos + 2 + int.from_bytes(data[sos + 2 : sos + 4], "big")
-        end = start
-        while not (data[end] == 0xFF and data[end + 1] not in (0, *range(0xD0, 0xD8))):
-            end += 1
-        ranges.append((start, end))
-        pos = end
-    return ranges
-
-
-def bit_flipped_jpeg(seed: int, flips: int = 6, *, progressive: bool = False) -> bytes:
-    """A JPEG with ``flips`` single-bit errors in the entropy-coded data of its scans,
-    each away from 0xFF bytes so that the marker structure stays whole: what a bad
-    sector or a flaky link does to a photo. (A flip can also decode to other valid
-    Huffman codes, which no decoder can notice: of 100 seeds with six flips, libjpeg
-    reported 88 baseline and 95 progressive files as corrupt.)"""
-    params = [cv2.IMWRITE_JPEG_PROGRESSIVE, 1] if progressive else []
-    data = bytearray(cv2.imencode(".jpg", _photo(), params)[1].tobytes())
-    offsets = np.concatenate([np.arange(a + 1, b - 1) for a, b in _scan_ranges(bytes(data))])
-    rng = np.random.default_rng(seed)
-    done = 0
-    while done < flips:
-        i = int(rng.choice(offsets))
-        flipped = data[i] ^ (1 << int(rng.integers(0, 8)))
-        if data[i] == 0xFF or data[i - 1] == 0xFF or flipped == 0xFF:
-            continue
-        data[i] = flipped
-        done += 1
-    return bytes(data)
 
 
 @pytest.mark.parametrize("progressive", [False, True], ids=["baseline", "progressive"])
@@ -72,7 +32,7 @@ def test_bit_flipped_jpeg_fails_with_its_name_and_the_decoders_reason(tmp_path, 
 
 
 def test_jpeg_with_a_broken_huffman_table_fails_even_with_allow_corrupt(tmp_path):
-    data = bytearray(cv2.imencode(".jpg", _photo())[1].tobytes())
+    data = bytearray(cv2.imencode(".jpg", photo())[1].tobytes())
     dht = data.index(b"\xff\xc4")
     data[dht + 4] = 0x7F  # table class 7: no such table (T.81, B.2.4.2)
     (tmp_path / "badtable.jpg").write_bytes(bytes(data))
@@ -83,7 +43,7 @@ def test_jpeg_with_a_broken_huffman_table_fails_even_with_allow_corrupt(tmp_path
 
 
 def test_whole_jpeg_decodes_exactly_as_opencv(tmp_path):
-    data = cv2.imencode(".jpg", _photo())[1].tobytes()
+    data = cv2.imencode(".jpg", photo())[1].tobytes()
     (tmp_path / "ok.jpg").write_bytes(data)
     expected = cv2.cvtColor(cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB)
     np.testing.assert_array_equal(read_image(tmp_path / "ok.jpg"), expected)

@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import os
 import re
 from pathlib import Path
 
 import typer
 from rich.console import Console
 from rich.markup import escape
+
+from ..io.image import file_kind
 
 console = Console(stderr=True, soft_wrap=True)
 
@@ -48,3 +51,17 @@ def check_output_file(path: Path, *, option: str = "-o") -> None:
     blocker = _file_in_the_way(path.parent)
     if blocker is not None:
         raise fail(f"{option} {path}: {blocker} is a file, not a folder; choose another {option}")
+
+
+def why_not_regular(path: Path) -> str | None:
+    """Why a folder walk leaves ``path`` out, as ``"<path>: <reason>"``: it is a FIFO, a
+    device, a socket or a symbolic link to nothing. None for a regular file (or a link
+    to one) and for a folder."""
+    try:
+        mode = path.stat().st_mode
+    except FileNotFoundError:
+        return f"{path}: is a symbolic link to a missing file ({os.readlink(path)})" if path.is_symlink() else None
+    except OSError as exc:
+        return f"{path}: cannot be read ({exc.strerror or exc})"
+    kind = file_kind(mode)
+    return None if kind in (None, "a folder") else f"{path}: is {kind}, not a regular file"

@@ -23,7 +23,7 @@ from rich.table import Table
 from ..io import read_image
 from ..metrics import SCORE_KEYS, UCIQE_VARIANTS, UIQM_VARIANTS, score
 from ..metrics.score import NUMERIC_KEYS
-from ._common import check_output_file, console, fail, parse_size
+from ._common import check_output_file, console, fail, parse_size, why_not_regular
 
 #: File endings walked in folders (any file named on the command line is tried).
 IMAGE_SUFFIXES = frozenset({".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp", ".ppm", ".pgm", ".pnm"})
@@ -37,11 +37,21 @@ def _natural_key(path: Path) -> list:
     return [int(t) if t.isdigit() else t.lower() for t in re.split(r"(\d+)", str(path))]
 
 
-def _collect(paths: list[Path]) -> list[Path]:
+def _collect(paths: list[Path], skipped: list[str]) -> list[Path]:
+    """Files to score: those named, and the image files in named folders; entries of a
+    folder that are not regular files (FIFO, device, dangling link) go to ``skipped``."""
     files: list[Path] = []
     for p in paths:
         if p.is_dir():
-            found = [f for f in p.rglob("*") if f.is_file() and f.suffix.lower() in IMAGE_SUFFIXES]
+            found = []
+            for f in p.rglob("*"):
+                if f.suffix.lower() not in IMAGE_SUFFIXES:
+                    continue
+                why = why_not_regular(f)
+                if why is not None:
+                    skipped.append(why)
+                elif f.is_file():
+                    found.append(f)
             files.extend(sorted(found, key=_natural_key))
         else:
             files.append(p)  # a missing or unreadable file is reported when it is read
@@ -114,6 +124,9 @@ def register(app: typer.Typer) -> None:
         resize: str | None = typer.Option(None, "--resize", help="Score at WxH (e.g. 256x256), Pillow bicubic."),
         fmt: str = typer.Option("table", "--format", help="Output format: table, csv or jsonl."),
         output: Path | None = typer.Option(None, "-o", "--output", help="Write to FILE instead of stdout."),
+        allow_corrupt: bool = typer.Option(
+            False, "--allow-corrupt", help="Score JPEGs whose data libjpeg reports as corrupt (filled in)."
+        ),
     ) -> None:
         """Score images with UIQM and UCIQE, and PSNR, SSIM, CIEDE2000 against references."""
         if uiqm_variant not in UIQM_VARIANTS:
@@ -133,7 +146,10 @@ def register(app: typer.Typer) -> None:
         for p in paths:
             if not p.exists():
                 raise fail(f"{p}: no such file or folder")
-        files = _collect(paths)
+        skipped: list[str] = []
+        files = _collect(paths, skipped)
+        for entry in sorted(skipped, key=_natural_key):
+            console.print(f"[yellow]skipped:[/] {escape(entry)}", highlight=False)
         if not files:
             raise fail(f"no images found in {', '.join(map(str, paths))} (looked for {', '.join(sorted(IMAGE_SUFFIXES))})")
 
@@ -153,7 +169,7 @@ def register(app: typer.Typer) -> None:
             for f in files:
                 progress.update(task, description=f"scoring {f.name}")
                 try:
-                    image = read_image(f)
+                    image = read_image(f, allow_corrupt=allow_corrupt)
                 except Exception as exc:  # any reader failure: name the file, carry on, exit 1 at the end
                     errors.append(_why(f, exc))
                     console.print(f"[bold red]error:[/] {escape(_why(f, exc))}", highlight=False)
@@ -169,7 +185,7 @@ def register(app: typer.Typer) -> None:
                         if len(matches) > 1:
                             notes.append(f"{len(matches)} references named {f.stem}.*; used {matches[0]}")
                         try:
-                            ref_image = read_image(matches[0])
+                            ref_image = read_image(matches[0], allow_corrupt=allow_corrupt)
                         except Exception as exc:
                             errors.append(_why(matches[0], exc))
                             console.print(f"[bold red]error:[/] reference {escape(_why(matches[0], exc))}", highlight=False)

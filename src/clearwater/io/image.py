@@ -52,6 +52,7 @@ __all__ = [
     "ImageMeta",
     "ImageReadError",
     "ImageWriteError",
+    "file_kind",
     "format_from_suffix",
     "max_file_bytes",
     "read_image",
@@ -263,8 +264,9 @@ _FILE_KINDS = (
 )
 
 
-def _kind_of(mode: int) -> str | None:
-    """What a non-regular file is, from its ``st_mode``; None for a regular file."""
+def file_kind(mode: int) -> str | None:
+    """What a file that is not a regular file is, from its ``st_mode`` (``"a FIFO (named
+    pipe)"``, ``"a character device"`` ...); None for a regular file."""
     if stat.S_ISREG(mode):
         return None
     return next((name for test, name in _FILE_KINDS if test(mode)), "not a regular file")
@@ -285,7 +287,7 @@ def _read_regular_file(path: Path, max_bytes: int, max_pixels: int) -> bytes:
         raise ImageReadError(path, "no such file") from None
     except OSError as exc:
         raise ImageReadError(path, f"cannot be read ({exc.strerror or exc})") from None
-    kind = _kind_of(st.st_mode)
+    kind = file_kind(st.st_mode)
     if kind == "a folder":
         raise ImageReadError(path, "is a folder, not an image file")
     if kind is not None:
@@ -298,7 +300,7 @@ def _read_regular_file(path: Path, max_bytes: int, max_pixels: int) -> bytes:
     except OSError as exc:
         raise ImageReadError(path, f"cannot be read ({exc.strerror or exc})") from None
     try:
-        kind = _kind_of(os.fstat(fd).st_mode)
+        kind = file_kind(os.fstat(fd).st_mode)
         if kind is not None:
             raise ImageReadError(path, f"is {kind}, not a regular file")
         chunks = []
