@@ -199,3 +199,11 @@ def test_multi_frame_input_gets_a_line_saying_only_the_first_frame_was_used(tmp_
     r = _run("enhance", tmp_path / "pages.tif", "-o", tmp_path / "out", "--method", "identity")
     assert r.exit_code == 0, r.output
     assert f"note: {tmp_path / 'pages.tif'}: holds 3 frames; only the first was used" in r.stderr, r.stderr
+
+
+def test_metrics_notes_that_only_the_first_frame_was_scored(tmp_path):
+    frames = [Image.fromarray(np.full((8, 10, 3), 40 * i, np.uint8)) for i in range(3)]
+    frames[0].save(tmp_path / "anim.png", "PNG", save_all=True, append_images=frames[1:])
+    r = _run("metrics", tmp_path / "anim.png", "--format", "csv")
+    assert r.exit_code == 0, r.output
+    assert "holds 3 frames; only the first was scored" in r.stdout, r.stdout

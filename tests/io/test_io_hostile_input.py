@@ -139,11 +139,12 @@ def _frames(n: int) -> list[Image.Image]:
     return [Image.fromarray(np.full((8, 10, 3), 40 * i, np.uint8)) for i in range(n)]
 
 
-@pytest.mark.parametrize(("fmt", "suffix"), [("TIFF", ".tif"), ("PNG", ".png")], ids=["multipage-tiff", "apng"])
+@pytest.mark.parametrize(("fmt", "suffix"), [("TIFF", ".tif"), ("PNG", ".png"), ("WEBP", ".webp")],
+                         ids=["multipage-tiff", "apng", "animated-webp"])
 def test_multi_frame_file_reads_its_first_frame_and_says_how_many(tmp_path, fmt, suffix):
     frames = _frames(3)
     buf = io.BytesIO()
-    frames[0].save(buf, fmt, save_all=True, append_images=frames[1:])
+    frames[0].save(buf, fmt, save_all=True, append_images=frames[1:], **({"lossless": True} if fmt == "WEBP" else {}))
     (tmp_path / f"m{suffix}").write_bytes(buf.getvalue())
     rgb, meta = read_image_with_meta(tmp_path / f"m{suffix}")
     assert meta.frames == 3

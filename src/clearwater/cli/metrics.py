@@ -1,6 +1,6 @@
 """``clearwater metrics``: UIQM, UCIQE and (with references) PSNR, SSIM, CIEDE2000 of image files.
 
-Parses, reads through :func:`clearwater.io.read_image`, calls
+Parses, reads through :func:`clearwater.io.read_image_with_meta`, calls
 :func:`clearwater.metrics.score` and renders; no image mathematics here.
 """
 
@@ -20,7 +20,7 @@ from rich.markup import escape
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 from rich.table import Table
 
-from ..io import read_image
+from ..io import read_image, read_image_with_meta
 from ..metrics import SCORE_KEYS, UCIQE_VARIANTS, UIQM_VARIANTS, score
 from ..metrics.score import NUMERIC_KEYS
 from ._common import check_output_file, console, fail, parse_size, why_not_regular
@@ -169,14 +169,14 @@ def register(app: typer.Typer) -> None:
             for f in files:
                 progress.update(task, description=f"scoring {f.name}")
                 try:
-                    image = read_image(f, allow_corrupt=allow_corrupt)
+                    image, meta = read_image_with_meta(f, allow_corrupt=allow_corrupt)
                 except Exception as exc:  # any reader failure: name the file, carry on, exit 1 at the end
                     errors.append(_why(f, exc))
                     console.print(f"[bold red]error:[/] {escape(_why(f, exc))}", highlight=False)
                     progress.advance(task)
                     continue
                 ref_image = None
-                notes: list[str] = []
+                notes: list[str] = [f"holds {meta.frames} frames; only the first was scored"] if meta.frames > 1 else []
                 if refs is not None:
                     matches = refs.get(f.stem, [])
                     if not matches:

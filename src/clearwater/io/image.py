@@ -357,8 +357,21 @@ def _decode_jpeg(path: Path, data: bytes, *, allow_corrupt: bool) -> np.ndarray 
     raise ImageReadError(path, f"corrupt JPEG ({reason})")
 
 
+def _webp_frames(data: bytes) -> int:
+    """ANMF (animation frame) chunks among the RIFF chunks of a WebP file."""
+    count, pos = 0, 12
+    while pos + 8 <= len(data):
+        (size,) = struct.unpack("<I", data[pos + 4 : pos + 8])
+        count += data[pos : pos + 4] == b"ANMF"
+        pos += 8 + size + (size & 1)  # chunks are padded to an even size
+    return count
+
+
 def _frame_count(fmt: str, data: bytes) -> int:
-    """Frames in the file: an APNG's acTL count, a TIFF's pages; 1 for everything else."""
+    """Frames in the file: an APNG's acTL count, a TIFF's pages, an animated WebP's
+    ANMF chunks; 1 for everything else."""
+    if fmt == "webp":
+        return max(1, _webp_frames(data))
     if fmt == "png":
         at = data.find(b"acTL", 8)
         idat = data.find(b"IDAT", 8)
