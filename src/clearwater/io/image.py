@@ -373,9 +373,9 @@ def _frame_count(fmt: str, data: bytes) -> int:
     if fmt == "webp":
         return max(1, _webp_frames(data))
     if fmt == "png":
-        at = data.find(b"acTL", 8)
         idat = data.find(b"IDAT", 8)
-        if at != -1 and (idat == -1 or at < idat) and len(data) >= at + 8:
+        at = data.find(b"acTL", 8, len(data) if idat == -1 else idat)  # acTL comes before the first IDAT
+        if at != -1 and len(data) >= at + 8:
             return max(1, struct.unpack(">I", data[at + 4 : at + 8])[0])
         return 1
     if fmt == "tiff":
