@@ -207,3 +207,14 @@ def test_metrics_notes_that_only_the_first_frame_was_scored(tmp_path):
     r = _run("metrics", tmp_path / "anim.png", "--format", "csv")
     assert r.exit_code == 0, r.output
     assert "holds 3 frames; only the first was scored" in r.stdout, r.stdout
+
+
+def test_metrics_folder_names_each_skipped_entry(tmp_path):
+    write_image(tmp_path / "a.png", _img())
+    os.mkfifo(tmp_path / "pipe.png")
+    (tmp_path / "gone.png").symlink_to(tmp_path / "missing.png")
+    r = subprocess.run([*CLI, "metrics", str(tmp_path), "--format", "csv"], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert f"skipped: {tmp_path / 'pipe.png'}: is a FIFO (named pipe), not a regular file" in r.stderr, r.stderr
+    assert f"skipped: {tmp_path / 'gone.png'}: is a symbolic link to a missing file" in r.stderr, r.stderr
+    assert [ln.split(",")[0] for ln in r.stdout.splitlines()[1:]] == [str(tmp_path / "a.png")]
