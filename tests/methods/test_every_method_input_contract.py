@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 import clearwater
+from clearwater.stream import StreamEnhancer
 
 METHODS = clearwater.methods()
 
@@ -45,6 +46,9 @@ def test_read_only_and_frombuffer_frames_work_and_are_not_written(method, refere
     # what ROS messages and bag readers hand over: a view of immutable bytes
     buffered = np.frombuffer(keep.tobytes(), np.uint8).reshape(keep.shape)
     np.testing.assert_array_equal(clearwater.enhance(buffered, method=method, reference=reference), out)
+    if not reference:  # the stream layer (video, ROS, bags) hands the method the frame itself
+        np.testing.assert_array_equal(StreamEnhancer(method, smoothing=False).process(buffered), out)
+        np.testing.assert_array_equal(frame, keep)
 
 
 @pytest.mark.parametrize("method", METHODS)

@@ -248,8 +248,8 @@ def _run_workers(todo: list[Job], workers: int, work: Callable[[Job], Any], resu
 
 def _reason(job: Job, exc: BaseException) -> str:
     reason = str(exc) if str(exc) else type(exc).__name__
-    if isinstance(exc, OSError) and exc.strerror:
-        reason = exc.strerror
+    if isinstance(exc, OSError) and exc.strerror:  # the OS's words, and which file (often the output)
+        reason = f"{exc.strerror} ({exc.filename})" if exc.filename else exc.strerror
     prefix = f"{job.source}: "
     return reason[len(prefix):] if reason.startswith(prefix) else reason
 
