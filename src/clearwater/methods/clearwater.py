@@ -16,7 +16,8 @@ pass (see /work/shared/PERFORMANCE.md for why this is fast):
 3. **Percentile stretch** per channel (Limare et al., IPOL 2011, "Simplest Color
    Balance"; :mod:`clearwater.ops.histogram_stretch`): ``low_c`` and ``high_c`` saturate
    ``low_percent`` and ``high_percent`` of the pixels of ``I2``;
-   ``I3 = clip((I2 - low) / max(high - low, MIN_SPAN), 0, 1)``. Stretching each
+   ``I3 = clip((I2 - low) / (high - low), 0, 1)``, a span under ``MIN_SPAN`` widened
+   to it about the level it then keeps (:func:`_span`). Stretching each
    channel to the full range is the white balance (a von Kries-type diagonal
    adaptation with an offset); red compensation first keeps the red channel from
    being stretched out of noise alone, which is Ancuti et al.'s point.
