@@ -320,8 +320,9 @@ def register(app: typer.Typer) -> None:
         )
         with Progress(*columns, console=console, transient=False) as progress:
             task = progress.add_task("enhance", total=len(todo), method=m.name)
-            threads = _run_workers(todo, workers, lambda job: _process(job, cfg, gate), results, stop)
+            threads: list[threading.Thread] = []
             try:
+                threads += _run_workers(todo, workers, lambda job: _process(job, cfg, gate), results, stop)
                 while finished < len(todo) and (any(t.is_alive() for t in threads) or not results.empty()):
                     try:
                         job, kind, value = results.get(timeout=0.1)
