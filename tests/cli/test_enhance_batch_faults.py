@@ -45,7 +45,7 @@ def _default_sigint():
 
 def test_ctrl_c_stops_a_two_worker_batch_within_a_second_and_exits_130(tmp_path):
     src = tmp_path / "in"
-    for i in range(150):  # far more than two workers get through in the test's time
+    for i in range(100):  # far more than two workers get through in the test's time
         write_image(src / f"f{i:03d}.png", _img(400, 600, seed=i))
     out = tmp_path / "out"
     proc = subprocess.Popen(
@@ -70,7 +70,7 @@ def test_ctrl_c_stops_a_two_worker_batch_within_a_second_and_exits_130(tmp_path)
     assert took < 2.0, f"took {took:.2f} s to stop"
     files = _outputs(out)
     assert len(files) - at_signal <= 4, f"{len(files) - at_signal} files written after Ctrl-C"
-    assert len(files) < 150
+    assert len(files) < 100
     assert not [p for p in out.rglob(".*")], "a partial (temporary) file was left behind"
     for p in files:  # every file there is whole
         assert read_image(p).shape == (400, 600, 3)
