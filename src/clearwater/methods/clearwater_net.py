@@ -9,6 +9,9 @@ pass (:mod:`clearwater.ops.adaptive_transform_fast`). The split follows HDRNet (
 et al., "Deep bilateral learning for real-time image enhancement", ACM TOG 36(4),
 SIGGRAPH 2017): predict at low resolution, apply at full resolution.
 
+A frame without contrast (every channel within a few levels) gets the identity: there
+is nothing in it to correct (:func:`evidence`).
+
 ``estimate`` returns the transform, so the stream layer smooths it over time like any
 method's statistics; ``render`` applies it; ``reference`` is the same in float64.
 
@@ -34,6 +37,10 @@ from .registry import Method, Param
 
 __all__ = ["METHOD", "STAT_SHAPES"]
 
+#: Levels (0..255) of a channel's span below which a frame counts as flat, and from
+#: which the whole transform applies (:func:`evidence`).
+FLAT_SPAN = (1.0, 5.0)
+
 #: The statistics ``estimate`` returns (the transform), with their shapes.
 STAT_SHAPES = {
     "matrix": (3, 3),
@@ -55,10 +62,38 @@ PARAMS = (
 )
 
 
+def _identity_transform() -> dict[str, np.ndarray]:
+    return {
+        "matrix": np.eye(3),
+        "offset": np.zeros(3),
+        "curves": np.tile(np.arange(CURVE_DEGREE + 1) / CURVE_DEGREE, (3, 1)),  # Bernstein k/n: y = u
+        "log_gain": np.zeros((GRID, GRID, 3)),
+        "veil": np.zeros((GRID, GRID, 3)),
+    }
+
+
+def evidence(feats: np.ndarray) -> float:
+    """How much of the predicted transform to apply, 0..1, from the thumbnail's contrast.
+
+    A frame whose every channel spans (1st to 99th percentile of the thumbnail) at most
+    ``FLAT_SPAN[0]`` levels holds no contrast and no cast to estimate beyond its own
+    level, so it is left as it is; from ``FLAT_SPAN[1]`` levels on the whole transform
+    applies. Real frames, dark deep-sea ones included, span far more.
+    """
+    q = feats[6:].reshape(-1, 3)  # the quantiles, lowest first
+    span = float(np.max(q[-1] - q[0])) * 255.0
+    return float(np.clip((span - FLAT_SPAN[0]) / (FLAT_SPAN[1] - FLAT_SPAN[0]), 0.0, 1.0))
+
+
 def _predict(thumb: np.ndarray, model: str, *, fast: bool) -> dict[str, np.ndarray]:
     weights, _ = load_weights(model or None)
-    glob, local = forward(weights, thumb, features(thumb), fast=fast)
-    return decode(glob, local)
+    feats = features(thumb)
+    transform = decode(*forward(weights, thumb, feats, fast=fast))
+    w = evidence(feats)
+    if w < 1.0:  # blend towards the identity: every term is linear in the parameters
+        identity = _identity_transform()
+        transform = {k: w * v + (1.0 - w) * identity[k] for k, v in transform.items()}
+    return transform
 
 
 def _estimate(image: np.ndarray, *, model: str = "", **_: Any) -> dict[str, np.ndarray]:
