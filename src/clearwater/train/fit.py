@@ -105,11 +105,13 @@ def fit(
     init: dict[str, np.ndarray] | None = None,
     progress: Callable[[int, int, float], None] | None = None,
     log: Callable[[str], None] | None = None,
+    checkpoint: Callable[[dict[str, np.ndarray], dict], None] | None = None,
 ) -> tuple[dict[str, np.ndarray], list[dict]]:
     """Train (or, from ``init`` weights, fine-tune) the predictor; return its weights and a history.
 
     ``progress(step, steps, loss)`` is called after every step; ``log`` gets one line
-    per epoch with the validation PSNR per kind when ``val`` is given.
+    per epoch with the validation PSNR per kind when ``val`` is given;
+    ``checkpoint(weights, record)`` gets the weights after every epoch.
     """
     config.check()
     if len(train) == 0:
@@ -148,6 +150,8 @@ def fit(
         if val is not None and len(val):
             record["val_psnr"] = evaluate(model, val)
         history.append(record)
+        if checkpoint:
+            checkpoint(export_weights(model), record)
         if log:
             val_text = "  ".join(f"{k} {v:.2f}" for k, v in record.get("val_psnr", {}).items())
             log(f"epoch {epoch + 1}/{config.epochs}  loss {record['loss']:.4f}  {record['seconds']:.1f} s  {val_text}")

@@ -9,7 +9,8 @@
 4. Score the held-out split at full resolution with the numpy method itself, against
    the raw input.
 5. Write the weights with their metadata, and a manifest of every file that trained
-   them (name and SHA-256).
+   them (name and SHA-256). After every epoch a checkpoint is written beside them
+   (``OUTPUT.checkpoint.npz``, which ``--init`` can continue from); it is removed at the end.
 """
 
 from __future__ import annotations
@@ -117,8 +118,13 @@ def train(
     examples = build_examples(train_pairs, seed=recipe.config.seed, weights=SOURCE_WEIGHTS, progress=stage("examples"),
                               **build)
     val_examples = build_examples(val_pairs, seed=recipe.config.seed + 1, **build) if val_pairs else None
+    partial = Path(output).with_name(Path(output).name + ".checkpoint.npz")
+
+    def checkpoint(weights: dict[str, np.ndarray], record: dict) -> None:
+        save_weights(partial, weights, {"checkpoint": record})
+
     weights, history = fit(examples, recipe.config, val=val_examples, init=init_weights, progress=stage("training"),
-                           log=log)
+                           log=log, checkpoint=checkpoint)
     meta = {
         "recipe": {**asdict(recipe), "config": asdict(recipe.config)},
         "folders": [Path(f).name for f in folders],
@@ -130,6 +136,7 @@ def train(
         "final_loss": history[-1]["loss"] if history else None,
     }
     output = save_weights(output, weights, meta)
+    partial.unlink(missing_ok=True)
     scores = score_pairs(val_pairs, output) if val_pairs else {}
     if manifest is not None:
         doc = {**meta, "files": _manifest(train_pairs, "train") + _manifest(val_pairs, "validation")}
