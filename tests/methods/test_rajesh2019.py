@@ -205,7 +205,7 @@ def test_grid_guided_coefficients_match_the_guided_filter_op():
     # than 0.04 of an 8-bit level)
     import cv2
 
-    from clearwater.methods.rajesh2019 import _grid_guided_coefficients
+    from clearwater.methods.rajesh2019.fast import _grid_guided_coefficients
     from clearwater.ops.guided_filter import guided_filter_coefficients
 
     rng = np.random.default_rng(5)
@@ -277,7 +277,7 @@ def test_dehazing_in_two_parts_equals_one_part(monkeypatch, threads):
     # erosion and the box filters read: the parts give the whole grid's values
     from clearwater._threads import get_threads, set_threads
     from clearwater._timing import synthetic_frame
-    from clearwater.methods import rajesh2019 as R
+    from clearwater.methods.rajesh2019 import fast as R
 
     m = get_method("rajesh2019")
     p = m.defaults()
@@ -307,7 +307,7 @@ def test_process_raises_from_either_thread_without_hanging(monkeypatch, where):
 
     from clearwater._threads import get_threads, set_threads
     from clearwater._timing import synthetic_frame
-    from clearwater.methods import rajesh2019 as R
+    from clearwater.methods.rajesh2019 import fast, schedule
 
     m = get_method("rajesh2019")
     p = m.defaults()
@@ -319,15 +319,15 @@ def test_process_raises_from_either_thread_without_hanging(monkeypatch, where):
         if where == "estimate":
             def broken(*args, **kwargs):
                 raise RuntimeError("injected")
-            monkeypatch.setattr(R, "_estimate_grids", broken)
+            monkeypatch.setattr(schedule, "_estimate_grids", broken)
         else:
-            kernel = R._fused.stretch_sharpen_pool
+            kernel = fast._fused.stretch_sharpen_pool
 
             def broken(*args):
                 if args[-3] == 5:  # band 5, on whichever thread takes it
                     raise RuntimeError("injected")
                 return kernel(*args)
-            monkeypatch.setattr(R._fused, "stretch_sharpen_pool", broken)
+            monkeypatch.setattr(fast._fused, "stretch_sharpen_pool", broken)
         result: list = []
 
         def run() -> None:

@@ -18,7 +18,8 @@ from typing import Any
 import numpy as np
 
 from ..ops.dark_channel import dehaze
-from .rajesh2019 import CITATION, MIN_LIGHT, P_DCP, _fast_dehaze, _grid_estimate, grid_atmospheric_light
+from .rajesh2019 import CITATION, MIN_LIGHT, P_DCP, grid_atmospheric_light
+from .rajesh2019.fast import _fast_dehaze, _grid_estimate
 from .registry import Method
 
 

@@ -1,53 +1,10 @@
-"""The thesis pipeline (V. Rajesh, "Image Enhancement for Underwater Mining
-Applications", MSc thesis, ISEP / LSA, 2019) and its parts.
-
-``rajesh2019``
-    contrast stretch (Eq. 6.1) -> unsharp mask -> dark channel prior dehazing with a
-    guided-filter transmission -> von Kries adaptation in LMS (Eq. 6.2) -> optional
-    simple colour balance.
-``rajesh2019-clahe``
-    the same, with CLAHE on L* of L*a*b* as the colour correction instead (CLAHE with a
-    continuous transfer function, :func:`~clearwater.ops.clahe.clahe_lab_continuous`,
-    in both paths; its fast path is fast up to the CLAHE, which runs in numpy).
-``colour-correction``
-    the thesis' real-time step alone: von Kries adaptation in LMS (+ optional balance).
-
-Global statistics (what a stream smooths): the per-channel stretch limits, the
-atmospheric light A and the white of the adaptation. They are defined on the
-*stretched* frame, before sharpening: A from its dark channel, the white from its
-dehazed version (sharpening is local and leaves both global colours alone, and this
-lets the fast path estimate them from a small grid without sharpening twice).
-
-The white (the thesis does not say which it adapts from): gray world by default,
-the mean of the dehazed frame's sRGB values (Buchsbaum 1980), decoded to linear light. It is robust to the
-lamp hot spots of a robot's own lights, which make white patch and high percentiles
-pick the lamp colour. ``white-patch``, ``percentile`` and ``shades-of-gray`` are
-options. The adaptation keeps the luminance of the estimated white and maps its
-chromaticity to D65 (:func:`~clearwater.ops.chromatic_adaptation.matrix_rgb_adaptation`).
-
-A is taken on the dark-channel grid in both paths (:func:`grid_atmospheric_light`): the
-brightest ``top_fraction`` of the dark channel of the frame min-pooled onto blocks of
-``s_d`` pixels (:func:`dark_grid_factor`), the mean of those blocks' colours. A
-full-resolution A cost the fast path four reads of the frame; on the grid it comes
-from the one read that also gives the limits.
-
-Two paths compute the same method:
-
-- ``reference``: float64 at full resolution (A on the grid, as defined above), plain
-  numpy/OpenCV calls of :mod:`clearwater.ops`;
-- ``estimate`` + ``render``: the fast path. uint8 at full resolution; the dark
-  channel on the ``s_d`` grid, the transmission and guided-filter coefficients on the
-  coarser grid ``s`` (MIN-pooled dark channel, area-pooled to ``s``; fast guided
-  filter, He and Sun 2015, with the guide's variance inside each cell kept); the colour
-  chain sRGB -> linear -> XYZ -> LMS -> adaptation -> XYZ -> linear -> sRGB folded
-  into one 3x3 on linear light, applied with the recovery in one fused pass
-  (:mod:`clearwater.ops._fused`). Tested to >= 40 dB PSNR against ``reference``.
-"""
+"""The fast path of the three methods: uint8 at full resolution, the dark channel, the
+transmission and the guided filter on small grids, fused per-pixel passes
+(:mod:`clearwater.ops._fused`). See the package's docstring for what it computes."""
 
 from __future__ import annotations
 
 import functools
-import itertools
 import threading
 from typing import Any, Callable, NamedTuple
 
@@ -55,73 +12,15 @@ import cv2
 import numba
 import numpy as np
 
-from .._threads import helper_pool
-from ..ops import _fused
-from ..ops.block_pool import block_pool
-from ..ops.chromatic_adaptation import CATS, matrix_rgb_adaptation
-from ..ops.clahe import clahe_lab_continuous, matlab_clip_limit
-from ..ops.colour_balance import colour_balance
-from ..ops.colour_spaces import linear_to_srgb, srgb_to_linear
-from ..ops.contrast_stretch import contrast_stretch, stretch_limits, stretch_lut
-from ..ops.dark_channel import LUMA, atmospheric_light, dark_channel, recover, transmission
-from ..ops.guided_filter import guided_filter
-from ..ops.unsharp_mask import gaussian_ksize, unsharp_mask
-from ..ops.white_estimate import WHITE_METHODS, estimate_white
-from .registry import Method, Param
-
-__all__ = ["METHODS", "dark_grid_factor", "grid_atmospheric_light", "grid_factor", "grid_patch"]
-
-CITATION = (
-    "V. Rajesh, 'Image Enhancement for Underwater Mining Applications', MSc thesis, ISEP/LSA, 2019; "
-    "K. He, J. Sun, X. Tang, 'Single image haze removal using dark channel prior', TPAMI 2011; "
-    "K. He, J. Sun, X. Tang, 'Guided image filtering', TPAMI 2013; K. He, J. Sun, 'Fast guided filter', 2015"
-)
-
-#: Smallest atmospheric light and white used (0..1): keeps divisions finite on black frames.
-MIN_LIGHT = 1.0 / 255.0
-MIN_WHITE = 1e-4
-#: MATLAB adapthisteq ClipLimit of the thesis' CLAHE step (Rajesh 2019 Sec. 6), and
-#: the same on OpenCV's scale (:func:`~clearwater.ops.clahe.matlab_clip_limit`): 136.15.
-#: That is almost plain AHE: the transfer function's slope reaches 136, so noise and
-#: any difference of its input are multiplied by up to 136. The method's default is
-#: OpenCV's customary 2.0; ``--set clip_limit=136.15`` gives the thesis' value.
-THESIS_CLAHE_CLIP = 0.53
-THESIS_CLAHE_CLIP_OPENCV = matlab_clip_limit(THESIS_CLAHE_CLIP)
-
-# --------------------------------------------------------------------------- params
-
-P_STRETCH = (
-    Param("clip_percent", 0.0, "percent of pixels saturated at each end by the stretch (0 = Eq. 6.1 min/max)", float, 0.0, 49.0),
-)
-P_SHARPEN = (
-    Param("sigma", 1.0, "unsharp mask: Gaussian sigma in pixels", float, 0.3, 10.0),
-    Param("amount", 0.8, "unsharp mask: detail gain", float, 0.0, 5.0),
-    Param("threshold", 5.0, "unsharp mask: minimum |I - blur| sharpened, 0..255 scale", float, 0.0, 255.0),
-)
-P_DCP = (
-    Param("patch", 15, "dark channel patch side in pixels", int, 1, 101),
-    Param("omega", 0.95, "fraction of the haze removed (He et al. keep 1 - omega): t = 1 - omega * dark(I/A)", float, 0.0, 1.0),
-    Param("t0", 0.1, "lower bound of the transmission", float, 0.01, 1.0),
-    Param("radius", 60, "guided filter radius in pixels", int, 1, 500),
-    Param("eps", 1e-4, "guided filter regularisation (0..1 guide)", float, 1e-8, 1.0),
-    Param("top_fraction", 0.001, "fraction of the brightest dark-channel pixels that give A", float, 1e-5, 0.1),
-    Param("grid", 0, "DCP grid factor s (0 = auto, H // 128 clipped to 1..8): A on the grid in both paths, the fast transmission too", int, 0, 16),
-)
-P_WHITE = (
-    Param("white", "gray-world", "white estimate the adaptation starts from", str, choices=WHITE_METHODS),
-    Param("white_percentile", 99.0, "percentile for white=percentile", float, 50.0, 100.0),
-    Param("cat", "rajesh2019", "cone space of the von Kries step", str, choices=CATS),
-)
-P_BALANCE = (
-    Param("balance", False, "apply the simple colour balance last", bool),
-    Param("balance_clip", 0.5, "simple colour balance: percent saturated at each end", float, 0.0, 49.0),
-)
-P_CLAHE = (
-    Param("clip_limit", 2.0, "CLAHE clip limit, OpenCV scale (the thesis' MATLAB 0.53 is 136.15)", float, 0.01, 1000.0),
-    Param("tiles", 8, "CLAHE tile grid (tiles x tiles)", int, 1, 64),
-)
-
-# --------------------------------------------------------------------------- helpers
+from ..._threads import helper_pool
+from ...ops import _fused
+from ...ops.chromatic_adaptation import matrix_rgb_adaptation
+from ...ops.clahe import clahe_lab_continuous
+from ...ops.colour_spaces import srgb_to_linear
+from ...ops.contrast_stretch import stretch_lut
+from ...ops.unsharp_mask import gaussian_ksize
+from .params import MIN_LIGHT, MIN_WHITE
+from .white import _white, _white_from_hist
 
 
 _WORKSPACE = threading.local()
@@ -176,12 +75,6 @@ def dark_grid_factor(s: int) -> int:
     if s % 3 == 0 and s >= 9:
         return 3
     return 2 if s % 2 == 0 and s >= 4 else 1
-
-
-def _white(encoded: np.ndarray, p: dict) -> np.ndarray:
-    """The white in linear light: the estimator on the sRGB-encoded pixels, then decoded."""
-    w = estimate_white(encoded, method=p["white"], percentile=p["white_percentile"])
-    return np.maximum(srgb_to_linear(w), MIN_WHITE)
 
 
 def _grid_geometry(h: int, w: int, s: int) -> tuple[int, int]:
@@ -444,7 +337,7 @@ def _guided_rows(gray: np.ndarray, gray2: np.ndarray, t: np.ndarray, radius: int
     grid with two OpenCV box filters (4 and 2 channels) instead of six, the arithmetic
     in two small kernels: the same window means (clipped windows, He's
     ``boxfilter(.)/N``), equal up to float32 rounding."""
-    from ..ops.guided_filter import _window_counts
+    from ...ops.guided_filter import _window_counts
 
     gh, gw = gray.shape
     r = int(radius)
@@ -690,9 +583,6 @@ def _fast_balance(out: np.ndarray, clip_percent: float) -> np.ndarray:
     return cv2.LUT(out, np.ascontiguousarray(lut.reshape(1, 256, 3)), dst=out)
 
 
-# --------------------------------------------------------------------------- rajesh2019
-
-
 def _estimate(frame: np.ndarray, **p: Any) -> dict[str, np.ndarray]:
     return _grid_estimate(frame, p, stretch=True, want_white=True)
 
@@ -713,191 +603,6 @@ def _finish(frame: np.ndarray, first: tuple[np.ndarray, ...], stats: dict, p: di
     return _fast_balance(out, p["balance_clip"]) if p["balance"] else out
 
 
-#: Chunks of rows per dehazing part in which :func:`_process`'s two threads share the
-#: final pass: each thread does its own part's, then what is left of the other's. On a
-#: quiet machine the parts end about together (0.4 % slower than without sharing); with
-#: one core half taken by another process, 10 % faster (1080p, alternated in one
-#: process, 14.2 -> 12.7 ms median).
-FINAL_CHUNKS = 3
-
-#: Bands of the first pass when :func:`_process` shares it between two threads (as they
-#: come free: 16 bands of 64-72 rows at 1080p; in the ring form each band recomputes 6
-#: rows of P).
-PROCESS_BANDS = 16
-
-
-def _process(frame: np.ndarray, **p: Any) -> np.ndarray:
-    """``render(frame, estimate(frame))`` of one image, faster.
-
-    Here the stretch limits are known to be the frame's own extremes (Eq. 6.1; not so in
-    a stream, whose limits are smoothed over frames), so the first pass takes its faster
-    form (``within``, the same values up to float32 rounding). The render's first pass
-    needs only the stretch limits of the estimate, so with 2 threads, after the
-    read that gives them (:func:`_estimate_limits`) the estimate's grid work (A and the
-    white, one-threaded, :func:`_estimate_grids`) runs on a helper thread while this one
-    works bands of the first pass; the helper then takes bands too, as they come free, so
-    that neither core waits. (With numba's parallel loop over the bands beside the
-    helper, a static split left one core's bands waiting for the core the helper held:
-    slower than no overlap.) Each thread then goes from the bands straight to one part
-    of the dehazing (:func:`_dehaze_rest`) once the bands that part reads are done, and
-    the two share the final pass in chunks of rows (:data:`FINAL_CHUNKS`). A stream,
-    which smooths the estimate before rendering, goes through ``estimate`` and
-    ``render``.
-    """
-    if not _fuses(frame, p):
-        return _render(frame, _estimate(frame, **p), **p)
-    within = p["clip_percent"] == 0.0  # Eq. 6.1's limits are the frame's own extremes: no value of this frame clips
-    if numba.get_num_threads() < 2:
-        lim = _estimate_limits(frame, p, stretch=True)
-        call, nbands, first = _fused_first_pass(frame, lim, p, nbands=PROCESS_BANDS, within=within)
-        call(0, nbands)
-        return _finish(frame, first, _estimate_grids(frame, p, lim, want_white=True), p)
-    if within:
-        # the frame's extremes (0.25 ms) are all the first pass needs: meanwhile the
-        # helper takes the block statistics (0.7 ms), then the rest of the estimate
-        blocks = helper_pool(1).submit(_one_thread, _frame_blocks, frame, p)
-        first_lim, extremes = _frame_limits(frame)
-    else:
-        first_lim = _estimate_limits(frame, p, stretch=True)
-    call, nbands, first = _fused_first_pass(frame, first_lim, p, nbands=PROCESS_BANDS, within=within)
-    threads = numba.get_num_threads()
-    h, w = frame.shape[:2]
-    gh = _grids(h, w, p)[1]
-    edges = [(b * gh) // nbands for b in range(nbands + 1)]  # the bands' coarse rows (as the kernel splits them)
-    bands = itertools.count()  # next() is atomic under the GIL: each band goes to one thread
-    parts = itertools.count()
-    done = [False] * nbands
-    ready: list = []  # the _Dehazing, once the estimate is in
-    cond = threading.Condition()
-
-    failed: list = []  # set by a thread that raised: the other stops waiting for it
-
-    def wait(predicate) -> bool:
-        if not predicate():
-            with cond:
-                cond.wait_for(lambda: failed or predicate())
-        return not failed
-
-    def fail() -> None:
-        with cond:
-            failed.append(True)
-            cond.notify_all()
-
-    def work_bands() -> None:
-        while (b := next(bands)) < nbands and not failed:
-            call(b, b + 1)
-            with cond:
-                done[b] = True
-                cond.notify_all()
-
-    coefs: list = [None, None]  # each part's coefficients, once its grid work is done
-    chunks = [itertools.count(), itertools.count()]
-
-    def a_part() -> None:
-        # the first thread out of the bands takes the top part (its bands are done first),
-        # the other the bottom one: each starts once the bands it reads are done, with no
-        # hand-over between the threads; then the final pass in chunks of rows, the part's
-        # own first, then what is left of the other's (FINAL_CHUNKS)
-        if not wait(lambda: ready):
-            return
-        d = ready[0]
-        rows = d.rows
-        k = next(parts)
-        if k >= len(rows):
-            return
-        lo, hi = _part_reads(h, w, p, *rows[k])
-        need = [b for b in range(nbands) if edges[b] < hi and edges[b + 1] > lo]
-        if not wait(lambda: all(done[b] for b in need)):
-            return
-        if len(rows) == 1:  # a small frame: its one part on every thread
-            numba.set_num_threads(threads)
-            _dehaze_rows(d, *rows[k])
-            return
-        coef = d.coefficients(*rows[k])
-        with cond:
-            coefs[k] = coef
-            cond.notify_all()
-        n = FINAL_CHUNKS
-        for j in (k, 1 - k):
-            y0, y1 = rows[j]
-            while (c := next(chunks[j])) < n:
-                if not wait(lambda: coefs[j] is not None):
-                    return
-                d.final_rows(coefs[j], y0 + (y1 - y0) * c // n, y0 + (y1 - y0) * (c + 1) // n)
-
-    def this_thread() -> None:
-        try:
-            work_bands()
-            a_part()
-        except BaseException:
-            fail()
-            raise
-
-    def helper() -> None:
-        try:
-            lim = _estimate_limits(frame, p, stretch=True, blocks=blocks.result(), extremes=extremes) if within else first_lim
-            stats = _estimate_grids(frame, p, lim, want_white=True)
-            setup = _dehaze_setup(frame, first, stats, p, _adaptation(stats, p))
-            with cond:
-                ready.append(setup)
-                cond.notify_all()
-            work_bands()
-            a_part()
-        except BaseException:
-            fail()
-            raise
-
-    job = helper_pool(1).submit(_one_thread, helper)
-    try:
-        _one_thread(this_thread)
-    finally:
-        job.result()  # (the helper's error, if it raised; it has stopped waiting for this thread's if this one did)
-    out = ready[0].out
-    return _fast_balance(out, p["balance_clip"]) if p["balance"] else out
-
-
-def _ref_dehaze(x: np.ndarray, atm: np.ndarray, p: dict) -> np.ndarray:
-    """He's recovery of ``x`` with a full-resolution guided filter (float64)."""
-    t = transmission(x, atm, omega=p["omega"], patch=p["patch"])
-    t = guided_filter(x @ LUMA, t, radius=p["radius"], eps=p["eps"])
-    return recover(x, t, atm, t0=p["t0"])
-
-
-def grid_atmospheric_light(x: np.ndarray, p: dict) -> np.ndarray:
-    """A as both paths define it (float64 here): the mean colour of the brightest
-    ``top_fraction`` of the grid dark channel, over the block means of ``x``. The grid
-    dark channel is the dark channel of the min-pooled image over ``grid_patch``
-    blocks: the dark channel over a square of about ``patch`` pixels aligned to the
-    blocks (:mod:`clearwater.ops.block_pool`)."""
-    s = dark_grid_factor(grid_factor(x.shape[0], p.get("grid", 0)))
-    k = grid_patch(int(p["patch"]), s)
-    dark = dark_channel(block_pool(x, factor=s, reduce="min"), patch=k)
-    return atmospheric_light(block_pool(x, factor=s, reduce="mean"), dark, top_fraction=p["top_fraction"], mode="mean")
-
-
-def _ref_stats(x: np.ndarray, p: dict, *, stretch: bool, want_white: bool):
-    if stretch:
-        lo, hi = stretch_limits(x, clip_percent=p["clip_percent"])
-        pst = contrast_stretch(x, low=lo, high=hi)
-    else:
-        pst = x
-    atm = np.maximum(grid_atmospheric_light(pst, p), MIN_LIGHT)
-    white = _white(_ref_dehaze(pst, atm, p), p) if want_white else None
-    return pst, atm, white
-
-
-def _reference(x: np.ndarray, **p: Any) -> np.ndarray:
-    pst, atm, white = _ref_stats(x, p, stretch=True, want_white=True)
-    sharp = unsharp_mask(pst, sigma=p["sigma"], amount=p["amount"], threshold=p["threshold"])
-    j = _ref_dehaze(sharp, atm, p)
-    m = matrix_rgb_adaptation(white, cat=p["cat"])
-    out = linear_to_srgb(np.clip(srgb_to_linear(j) @ m.T, 0.0, 1.0))
-    return colour_balance(out, clip_percent=p["balance_clip"]) if p["balance"] else out
-
-
-# --------------------------------------------------------------------------- rajesh2019-clahe
-
-
 def _estimate_clahe(frame: np.ndarray, **p: Any) -> dict[str, np.ndarray]:
     return _grid_estimate(frame, p, stretch=True, want_white=False)
 
@@ -906,41 +611,6 @@ def _render_clahe(frame: np.ndarray, stats: dict, **p: Any) -> np.ndarray:
     out = _fast_dehaze(frame, stats, p, stretch=True, sharpen=True, matrix=None)
     res = clahe_lab_continuous(out, clip_limit=p["clip_limit"], tile_grid=(p["tiles"], p["tiles"]))
     return np.clip(np.rint(res * 255.0), 0, 255).astype(np.uint8)
-
-
-def _reference_clahe(x: np.ndarray, **p: Any) -> np.ndarray:
-    pst, atm, _ = _ref_stats(x, p, stretch=True, want_white=False)
-    sharp = unsharp_mask(pst, sigma=p["sigma"], amount=p["amount"], threshold=p["threshold"])
-    j = _ref_dehaze(sharp, atm, p)
-    return clahe_lab_continuous(j, clip_limit=p["clip_limit"], tile_grid=(p["tiles"], p["tiles"]))
-
-
-# --------------------------------------------------------------------------- colour-correction
-
-
-def _white_from_hist(hist: np.ndarray, p: dict) -> np.ndarray:
-    """:func:`_white` of the frame, exactly, from its (3, 256) histogram: the mean (gray
-    world), the largest occupied level (white patch), numpy's linear interpolation
-    between order statistics (percentile), the power mean (shades of gray, p = 6)."""
-    levels = np.arange(256) / 255.0
-    n = int(hist[0].sum())
-    white = np.empty(3)
-    for c in range(3):
-        hc = hist[c].astype(np.float64)
-        if p["white"] == "gray-world":
-            white[c] = (hc * levels).sum() / n
-        elif p["white"] == "white-patch":
-            white[c] = levels[np.nonzero(hc)[0].max()]
-        elif p["white"] == "shades-of-gray":
-            white[c] = ((hc * levels**6.0).sum() / n) ** (1.0 / 6.0)
-        else:
-            pos = p["white_percentile"] / 100.0 * (n - 1)
-            cum = np.cumsum(hist[c])
-            rank = int(np.floor(pos))
-            v0 = levels[np.searchsorted(cum, rank, side="right")]
-            v1 = levels[np.searchsorted(cum, min(rank + 1, n - 1), side="right")]
-            white[c] = v0 + (pos - rank) * (v1 - v0)
-    return np.maximum(srgb_to_linear(white), MIN_WHITE)
 
 
 def _estimate_cc(frame: np.ndarray, **p: Any) -> dict[str, np.ndarray]:
@@ -956,45 +626,3 @@ def _render_cc(frame: np.ndarray, stats: dict, **p: Any) -> np.ndarray:
     out = np.empty_like(frame)
     _fused.colour_matrix_u8(frame.reshape(-1), out.reshape(-1), h, w, m.astype(np.float32).reshape(-1), _DEC8, _ENC)
     return _fast_balance(out, p["balance_clip"]) if p["balance"] else out
-
-
-def _reference_cc(x: np.ndarray, **p: Any) -> np.ndarray:
-    lin = srgb_to_linear(x)
-    m = matrix_rgb_adaptation(_white(x, p), cat=p["cat"])
-    out = linear_to_srgb(np.clip(lin @ m.T, 0.0, 1.0))
-    return colour_balance(out, clip_percent=p["balance_clip"]) if p["balance"] else out
-
-
-METHODS = {
-    "rajesh2019": Method(
-        name="rajesh2019",
-        summary="Thesis pipeline: stretch -> unsharp mask -> dark channel prior -> von Kries in LMS -> optional balance.",
-        citation=CITATION,
-        params=P_STRETCH + P_SHARPEN + P_DCP + P_WHITE + P_BALANCE,
-        render=_render,
-        estimate=_estimate,
-        reference=_reference,
-        process=_process,
-        family="thesis",
-    ),
-    "rajesh2019-clahe": Method(
-        name="rajesh2019-clahe",
-        summary="Thesis pipeline with CLAHE on L* of L*a*b* as the colour correction (stretch -> sharpen -> DCP -> CLAHE).",
-        citation=CITATION + "; K. Zuiderveld, 'Contrast limited adaptive histogram equalization', Graphics Gems IV, 1994",
-        params=P_STRETCH + P_SHARPEN + P_DCP + P_CLAHE,
-        render=_render_clahe,
-        estimate=_estimate_clahe,
-        reference=_reference_clahe,
-        family="thesis",
-    ),
-    "colour-correction": Method(
-        name="colour-correction",
-        summary="The thesis' real-time step alone: von Kries adaptation in LMS from an estimated white (+ optional balance).",
-        citation="V. Rajesh, MSc thesis, ISEP/LSA, 2019 (Eq. 6.2); J. von Kries 1902; G. Buchsbaum 1980",
-        params=P_WHITE + P_BALANCE,
-        render=_render_cc,
-        estimate=_estimate_cc,
-        reference=_reference_cc,
-        family="thesis",
-    ),
-}
