@@ -90,3 +90,16 @@ def helper_pool(n: int) -> ThreadPoolExecutor:
         if _pool is None or _pool[0] != os.getpid() or _pool[1] < n:
             _pool = (os.getpid(), n, ThreadPoolExecutor(max_workers=n, thread_name_prefix="clearwater-helper"))
         return _pool[2]
+
+
+def on_one_thread(fn, *args):
+    """``fn(*args)`` with numba's kernels on one thread (the thread count is per thread;
+    two halves at once each take one core)."""
+    import numba
+
+    n = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        return fn(*args)
+    finally:
+        numba.set_num_threads(n)

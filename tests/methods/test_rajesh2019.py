@@ -205,14 +205,14 @@ def test_grid_guided_coefficients_match_the_guided_filter_op():
     # than 0.04 of an 8-bit level)
     import cv2
 
-    from clearwater.methods.rajesh2019.fast import _grid_guided_coefficients
+    from clearwater.ops.grid_dehaze import grid_guided_coefficients
     from clearwater.ops.guided_filter import guided_filter_coefficients
 
     rng = np.random.default_rng(5)
     for shape, radius in (((270, 480), 15), ((37, 53), 4), ((5, 3), 9)):
         g = cv2.GaussianBlur(rng.random(shape).astype(np.float32), (0, 0), 2.0)
         t = cv2.GaussianBlur(rng.random(shape).astype(np.float32), (0, 0), 3.0)
-        a, b = _grid_guided_coefficients(g, t, radius, 1e-4)
+        a, b = grid_guided_coefficients(g, t, radius, 1e-4)
         a64, b64 = guided_filter_coefficients(g.astype(np.float64), t.astype(np.float64), radius=radius, eps=1e-4)
         np.testing.assert_allclose(a, a64, atol=1e-4)
         np.testing.assert_allclose(b, b64, atol=1e-4)
@@ -277,7 +277,7 @@ def test_dehazing_in_two_parts_equals_one_part(monkeypatch, threads):
     # erosion and the box filters read: the parts give the whole grid's values
     from clearwater._threads import get_threads, set_threads
     from clearwater._timing import synthetic_frame
-    from clearwater.methods.rajesh2019 import fast as R
+    from clearwater.ops import grid_dehaze as R
 
     m = get_method("rajesh2019")
     p = m.defaults()

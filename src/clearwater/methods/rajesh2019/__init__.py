@@ -41,24 +41,20 @@ Two paths compute the same method:
   filter, He and Sun 2015, with the guide's variance inside each cell kept); the colour
   chain sRGB -> linear -> XYZ -> LMS -> adaptation -> XYZ -> linear -> sRGB folded
   into one 3x3 on linear light, applied with the recovery in one fused pass
-  (:mod:`clearwater.ops._fused`). Tested to >= 40 dB PSNR against ``reference``.
+  (:mod:`clearwater.ops.grid_dehaze`). Tested to >= 40 dB PSNR against ``reference``.
+
+The modules: :mod:`.params` (parameters, constants, citation), :mod:`.white` (the white
+the adaptation starts from), :mod:`.reference`, :mod:`.fast` (``estimate`` and
+``render``: the thesis' stretch and unsharp mask in front of the grid dehazing of
+:mod:`clearwater.ops.grid_dehaze`) and :mod:`.schedule` (``process``: one image on two
+threads).
 """
 
 from __future__ import annotations
 
+from ...ops.grid_dehaze import dark_grid_factor, grid_atmospheric_light, grid_factor, grid_patch
 from ..registry import Method
-from .fast import (
-    WHITE_GRID,
-    _estimate,
-    _estimate_cc,
-    _estimate_clahe,
-    _render,
-    _render_cc,
-    _render_clahe,
-    dark_grid_factor,
-    grid_factor,
-    grid_patch,
-)
+from .fast import WHITE_GRID, _estimate, _estimate_cc, _estimate_clahe, _render, _render_cc, _render_clahe
 from .params import (
     CITATION,
     MIN_LIGHT,
@@ -72,7 +68,7 @@ from .params import (
     THESIS_CLAHE_CLIP,
     THESIS_CLAHE_CLIP_OPENCV,
 )
-from .reference import _reference, _reference_cc, _reference_clahe, grid_atmospheric_light
+from .reference import _reference, _reference_cc, _reference_clahe
 from .schedule import _process
 
 __all__ = [

@@ -1,25 +1,35 @@
-"""The fast path of the three methods: uint8 at full resolution, the dark channel, the
-transmission and the guided filter on small grids, fused per-pixel passes
-(:mod:`clearwater.ops._fused`). See the package's docstring for what it computes."""
+"""The fast path of the three methods: uint8 at full resolution, the dark channel prior
+on grids (:mod:`clearwater.ops.grid_dehaze`) behind the thesis' stretch and unsharp
+mask, fused per-pixel passes (:mod:`clearwater.ops._fused`). See the package's
+docstring for what it computes."""
 
 from __future__ import annotations
 
 import functools
 import threading
-from typing import Any, Callable, NamedTuple
+from typing import Any
 
 import cv2
 import numba
 import numpy as np
 
-from ..._threads import helper_pool
 from ...ops import _fused
 from ...ops.chromatic_adaptation import matrix_rgb_adaptation
 from ...ops.clahe import clahe_lab_continuous
 from ...ops.colour_spaces import srgb_to_linear
 from ...ops.contrast_stretch import stretch_lut
+from ...ops.grid_dehaze import (
+    MEAN_GRID,
+    dehaze_after_first_pass,
+    dehazed_grid,
+    first_pass_buffers,
+    frame_blocks,
+    grid_light,
+    grids,
+    pool_first_pass,
+)
 from ...ops.unsharp_mask import gaussian_ksize
-from .params import MIN_LIGHT, MIN_WHITE
+from .params import MIN_WHITE
 from .white import _white, _white_from_hist
 
 
@@ -39,52 +49,8 @@ def _buffer(name: str, shape: tuple[int, ...], dtype) -> np.ndarray:
     return buf
 
 
-def grid_factor(height: int, grid: int = 0) -> int:
-    """The DCP grid factor: ``grid`` if given, else ``H // 128`` clipped to 1..12 (8 at
-    1080p, 12 at 4K, 5 at 720p, 3 at the thesis' 600x400). It was ``H // 256`` (1..8):
-    with the guide's variance inside each cell kept (:func:`_fast_dehaze`) the coarser
-    grid stays at 46.2 dB or more from the reference on 39 real images from every
-    dataset folder (1080p colour charts: the same as grid 4; ``benchmarks/
-    bench_fast_vs_reference.py``) and takes 3 ms less at 1080p."""
-    return int(grid) if grid > 0 else max(1, min(12, int(height) // 128))
-
-
-def grid_patch(patch: int, s: int) -> int:
-    """The odd patch on the grid whose span ``k * s`` is nearest to ``patch`` pixels."""
-    best = 1
-    for k in range(1, patch + 2, 2):
-        if abs(k * s - patch) < abs(best * s - patch):
-            best = k
-    return best
-
-
 #: The grid of the white estimate, in render grids (see :func:`_grid_estimate`).
-WHITE_GRID = 2
-
-
-def dark_grid_factor(s: int) -> int:
-    """The finer grid of the dark channel inside the guided-filter grid ``s``: 3 for a
-    multiple of 3 from 9 (5 cells of 3 px: He's 15 px patch exactly), else 2 for an
-    even ``s >= 4`` (7 cells of 2 px), else 1 (full resolution). The dark channel is
-    MIN-pooled onto it, eroded there (:func:`grid_patch`), and
-    area-pooled by ``f = s / s_d`` onto the coarse grid: min-pooling straight onto the
-    coarse grid biased the transmission low (a 12 px square aligned to 4 px blocks for
-    He's centred 15 px one) and lost 5 dB against the reference on lamp-lit frames.
-    (``s / 2`` before: at grid 8 that is the same 12 px square on 4 px blocks; on 4K
-    frames upscaled from real ones, 34-37 dB; now 43-49 at the automatic grid 12.)"""
-    if s % 3 == 0 and s >= 9:
-        return 3
-    return 2 if s % 2 == 0 and s >= 4 else 1
-
-
-def _grid_geometry(h: int, w: int, s: int) -> tuple[int, int]:
-    return -(-h // s), -(-w // s)
-
-
-def _erode(x: np.ndarray, k: int, dst: np.ndarray | None = None) -> np.ndarray:
-    if k == 1:
-        return x
-    return cv2.erode(x, np.ones((k, k), np.uint8), dst=dst) if dst is not None else cv2.erode(x, np.ones((k, k), np.uint8))
+WHITE_GRID = MEAN_GRID
 
 
 def _limits_from_hist(hist: np.ndarray, clip_percent: float) -> tuple[np.ndarray, np.ndarray]:
@@ -120,29 +86,6 @@ def _gaussian_taps(sigma: float) -> np.ndarray:
     return taps
 
 
-@functools.lru_cache(maxsize=16)
-def _block_counts(h: int, w: int, s: int) -> np.ndarray:
-    """Pixels per block, times 255 (the divisor of block means on the 0..1 scale), (gh, gw, 1)
-    float32. A function of the frame geometry only: cached, read-only."""
-    gh, gw = _grid_geometry(h, w, s)
-    rows = np.minimum(np.arange(gh) * s + s, h) - np.arange(gh) * s
-    cols = np.minimum(np.arange(gw) * s + s, w) - np.arange(gw) * s
-    out = (rows[:, None] * cols[None, :] * 255.0).astype(np.float32)[..., None]
-    out.flags.writeable = False
-    return out
-
-
-@functools.lru_cache(maxsize=16)
-def _grid_taps(h: int, w: int, s: int) -> tuple[np.ndarray, ...]:
-    """The bilinear taps of :func:`~clearwater.ops._fused.grid_axis` for rows and columns
-    (a function of the frame geometry only: cached, read-only)."""
-    gh, gw = _grid_geometry(h, w, s)
-    taps = _fused.grid_axis(h, s, gh) + _fused.grid_axis(w, s, gw)
-    for t in taps:
-        t.flags.writeable = False
-    return taps
-
-
 def _stretch_affine(low: np.ndarray, high: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Eq. 6.1 as ``P = gain I + offset`` on the 0..255 scale, per channel; a channel with
     ``high - low <= 1e-6`` passes unchanged (gain 1, offset 0)."""
@@ -153,47 +96,13 @@ def _stretch_affine(low: np.ndarray, high: np.ndarray) -> tuple[np.ndarray, np.n
     return gain, np.where(ok, -255.0 * lo * gain, 0.0)
 
 
-def _grid_transmission(fmin: np.ndarray, atm: np.ndarray, kd: int, f: int, gw: int, omega: float, g0: int, g1: int) -> np.ndarray:
-    """``1 - omega * dark(I / A)`` on coarse rows ``g0 .. g1 - 1`` of the (gh, gw) grid
-    from the min-pooled fine grid ``fmin`` (uint8, (ghd, gwd, 3)): the per-channel
-    erosion over ``kd`` fine cells, ``min_c E_c / A_c``, area-pooled over ``f x f`` fine
-    cells (erosion commutes with positive scaling and the channel minimum). The fine rows
-    are eroded with the ``kd // 2`` rows beyond them that the erosion reads: the values
-    of the whole grid's."""
-    ghd = fmin.shape[0]
-    a, b = g0 * f, min(g1 * f, ghd)  # the fine rows pooled
-    d0, d1 = max(0, a - kd // 2), min(ghd, b + kd // 2)
-    eroded = _erode(np.ascontiguousarray(fmin[d0:d1]), kd)[a - d0 : b - d0]
-    return _pooled_transmission(eroded, atm, f, g1 - g0, gw, omega)
-
-
-def _pooled_transmission(eroded: np.ndarray, atm: np.ndarray, f: int, gh: int, gw: int, omega: float) -> np.ndarray:
-    """The second half of :func:`_grid_transmission`, from the eroded fine grid (the
-    half that needs A)."""
-    ghd, gwd = eroded.shape[:2]
-    pooled = np.empty(gh * gw, np.float32)
-    inv_a = (1.0 / (255.0 * np.asarray(atm, dtype=np.float64))).astype(np.float32)
-    _fused.block_mean_norm_min(eroded.reshape(-1), inv_a, ghd, gwd, f, gh, gw, pooled)
-    return np.float32(1.0) - np.float32(omega) * pooled.reshape(gh, gw)
-
-
-def _grids(h: int, w: int, p: dict) -> tuple[int, int, int, int, int, int, int, int]:
-    """``(s, gh, gw, s_d, ghd, gwd, kd, f)``: the guided-filter grid, the dark-channel
-    grid, the patch in dark-grid cells and the pooling factor between the two grids."""
-    s = grid_factor(h, p.get("grid", 0))
-    s_d = dark_grid_factor(s)
-    gh, gw = _grid_geometry(h, w, s)
-    ghd, gwd = _grid_geometry(h, w, s_d)
-    return s, gh, gw, s_d, ghd, gwd, grid_patch(int(p["patch"]), s_d), s // s_d
-
-
 def _grid_estimate(frame: np.ndarray, p: dict, *, stretch: bool, want_white: bool) -> dict[str, np.ndarray]:
     """Limits, A and (optionally) the white of the stretched frame P, from one read of it.
 
     Limits (Eq. 6.1): the frame's per-channel extremes, exact (of P itself when
     ``clip_percent > 0``, whose limits need the histogram). One fused pass gives the
     minimum of each channel over the blocks of the dark-channel grid ``s_d`` and the
-    sums over the white's blocks (:func:`_frame_blocks`). The stretch is monotone per
+    sums over the white's blocks (:func:`frame_blocks`). The stretch is monotone per
     channel, so P's block minima are the stretched block minima, exactly, and without
     clipping P's block means are the stretched block means. A: the mean of P's block
     means over the brightest cells of the grid dark channel (the block minima eroded
@@ -213,36 +122,18 @@ def _estimate_limits(frame: np.ndarray, p: dict, *, stretch: bool, blocks: dict 
     """The first half of :func:`_grid_estimate`: the block statistics of the frame on the
     dark-channel grid and the stretch limits (``low``, ``high``, 0..1, and as the affine
     ``gain``, ``offset`` on 0..255) when ``stretch``; ``pmin`` is P's block minima once
-    ``pmin_of_p``, else the frame's. ``blocks`` (:func:`_frame_blocks`) and ``extremes``
+    ``pmin_of_p``, else the frame's. ``blocks`` (:func:`frame_blocks`) and ``extremes``
     (:func:`_frame_limits`): the frame's, when known already."""
     if stretch and p["clip_percent"] > 0.0:
         lo, hi = _histogram_limits(frame, p["clip_percent"])
-        lim = _frame_blocks(_stretch_u8(frame, lo, hi, _buffer("rgb_a", frame.shape, np.uint8)), p)
+        lim = frame_blocks(_stretch_u8(frame, lo, hi, _buffer("rgb_a", frame.shape, np.uint8)), p)
         lim["low"], lim["high"] = lo, hi
         return lim
-    lim = _frame_blocks(frame, p) if blocks is None else blocks
+    lim = frame_blocks(frame, p) if blocks is None else blocks
     if stretch:
         lim.update(_frame_limits(frame)[0] if extremes is None else _extreme_limits(*extremes))
         lim["pmin_of_p"] = False  # stretched in the grid half: the values P takes there, exactly
     return lim
-
-
-def _frame_blocks(frame: np.ndarray, p: dict) -> dict[str, Any]:
-    """The statistics of the grid estimate in one read of ``frame``
-    (:func:`~clearwater.ops._fused.block_min_sums`): the per-channel block minima on the
-    dark-channel grid (``pmin``) and the block sums on the white's grid (``wsum``), as
-    the statistics of an unstretched frame (gain 1, offset 0); ``image``, the frame
-    itself, gives A's block means (:func:`~clearwater.ops._fused.top_mean_blocks`): it
-    may be a working buffer (:func:`_buffer`), read by :func:`_estimate_grids` of the
-    same frame only."""
-    h, w = frame.shape[:2]
-    s, s_d, ghd, gwd = (_grids(h, w, p)[i] for i in (0, 3, 4, 5))
-    ghw, gww = _grid_geometry(h, w, s * WHITE_GRID)
-    img = np.ascontiguousarray(frame).reshape(-1)
-    bmin = np.empty(ghd * gwd * 3, np.uint8)
-    wsum = np.empty(ghw * gww * 3, np.float32)
-    _fused.block_min_sums(img, h, w, s_d, gwd, s * WHITE_GRID // s_d, bmin, wsum)
-    return {"gain": np.ones(3), "offset": np.zeros(3), "pmin": bmin, "wsum": wsum, "image": img, "pmin_of_p": True}
 
 
 def _extreme_limits(lo8: np.ndarray, hi8: np.ndarray) -> dict[str, np.ndarray]:
@@ -267,42 +158,19 @@ def _estimate_grids(frame: np.ndarray, p: dict, lim: dict[str, Any], *, want_whi
     statistics of :func:`_estimate_limits` (the grids, and the frame's pixels in the few
     blocks that give A)."""
     h, w = frame.shape[:2]
-    s, gh, gw, s_d, ghd, gwd, kd, f = _grids(h, w, p)
+    s, gh, gw, s_d, ghd, gwd, kd, f = grids(h, w, p)
     pmin = lim["pmin"].reshape(ghd, gwd, 3)
     if not lim["pmin_of_p"]:
         pmin = _stretch_u8(pmin, lim["low"], lim["high"])
-    gain, offset = lim["gain"], lim["offset"]
     stats: dict[str, np.ndarray] = {}
     if "low" in lim:
         stats["low"], stats["high"] = lim["low"], lim["high"]
-    # one per-channel erosion serves A and the white: the grid dark channel is its
-    # channel minimum (erosion commutes with the minimum over the channels)
-    eroded = _erode(np.ascontiguousarray(pmin), kd)
-    dark = np.empty(ghd * gwd, np.uint8)
-    _fused.channel_min(eroded.reshape(-1), dark)
-    n = max(1, int(ghd * gwd * float(p["top_fraction"])))
-    mean_i = np.empty(3)  # the mean block means over the brightest cells of the grid dark channel
-    _fused.top_mean_blocks(dark, lim["image"], h, w, s_d, n, mean_i)
-    atm = np.maximum(np.clip(mean_i * gain + offset / 255.0, 0.0, 1.0), MIN_LIGHT)  # P's, 0..1
+    atm, eroded = grid_light(frame.shape, p, lim, pmin)
     stats["atmospheric"] = atm
     if want_white:
         # the white is one mean over the frame: a grid WHITE_GRID times coarser than the
-        # render's serves it (a quarter of the cells for the guided filter)
-        sw = s * WHITE_GRID
-        gh, gw = _grid_geometry(h, w, sw)
-        pmean = np.empty((gh, gw, 3), np.float32)
-        gray = np.empty((gh, gw), np.float32)
-        _fused.grid_means(lim["wsum"], _block_counts(h, w, sw).reshape(-1), gain.astype(np.float32),
-                          (offset / 255.0).astype(np.float32), pmean.reshape(-1), gray.reshape(-1))
-        t = _pooled_transmission(eroded, atm, sw // s_d, gh, gw, p["omega"])
-        a, b = _grid_guided_coefficients(gray, t, max(1, round(p["radius"] / sw)), p["eps"])
-        j = np.empty((gh * gw, 3), np.float32)
-        means = np.empty(3)
-        _fused.grid_recover(
-            np.ascontiguousarray(pmean, np.float32).reshape(-1), np.ascontiguousarray(a, np.float32).reshape(-1),
-            np.ascontiguousarray(b, np.float32).reshape(-1), gray.reshape(-1), atm.astype(np.float32),
-            np.float32(p["t0"]), j.reshape(-1), means,
-        )
+        # render's serves it
+        j, means = dehazed_grid(frame.shape, p, lim, eroded, atm)
         if p["white"] == "gray-world":  # the mean, already summed in float64 by the kernel
             stats["white"] = np.maximum(srgb_to_linear(means), MIN_WHITE)
         else:
@@ -310,50 +178,22 @@ def _estimate_grids(frame: np.ndarray, p: dict, lim: dict[str, Any], *, want_whi
     return stats
 
 
-def _grid_guided_coefficients(gray: np.ndarray, t: np.ndarray, radius: int, eps: float,
-                               gray2: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`_guided_rows` over the whole (small) grid, its kernels on one thread (2
-    threads: the white's 68 x 120 grid at 1080p, 0.18 ms split over both, 0.10 like
-    this). ``gray2``: the mean of the squared guide over each cell (default ``gray**2``,
-    a guide without structure finer than the grid)."""
-    if gray2 is None:
-        gray2 = np.square(gray, dtype=np.float32)
-    return _one_thread(_guided_rows, gray, gray2, t, int(radius), eps)
+def _fast_dehaze(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool, sharpen: bool, matrix: np.ndarray | None) -> np.ndarray:
+    """Fast path from the frame to the recovered (and colour-corrected) uint8 image."""
+    return dehaze_after_first_pass(frame, _first_pass(frame, stats, p, stretch=stretch, sharpen=sharpen), stats, p, matrix)
 
 
-def _one_thread(fn, *args):
-    """``fn(*args)`` with numba's kernels on one thread (the thread count is per thread;
-    two halves at once each take one core)."""
-    n = numba.get_num_threads()
-    numba.set_num_threads(1)
-    try:
-        return fn(*args)
-    finally:
-        numba.set_num_threads(n)
+def _chain_first_pass(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool, sharpen: bool) -> tuple[np.ndarray, ...]:
+    """The first pass as a chain (any sigma; or no stretch, or no sharpening): the
+    stretched uint8 frame, OpenCV's separable blur, the combine with pooling
+    (:func:`~clearwater.ops.grid_dehaze.pool_first_pass`)."""
+    src = _stretch_u8(frame, stats["low"], stats["high"], _buffer("rgb_a", frame.shape, np.uint8)) if stretch else frame
+    if not sharpen:
+        return pool_first_pass(src, p)
+    g = _gaussian_taps(float(p["sigma"]))
+    blur = cv2.sepFilter2D(src, -1, g, g, dst=_buffer("rgb_b", frame.shape, np.uint8), borderType=cv2.BORDER_REFLECT_101)
+    return pool_first_pass(src, p, blur=blur, amount=p["amount"], threshold=p["threshold"])
 
-
-def _guided_rows(gray: np.ndarray, gray2: np.ndarray, t: np.ndarray, radius: int, eps: float) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`~clearwater.ops.guided_filter.guided_filter_coefficients` on the float32
-    grid with two OpenCV box filters (4 and 2 channels) instead of six, the arithmetic
-    in two small kernels: the same window means (clipped windows, He's
-    ``boxfilter(.)/N``), equal up to float32 rounding."""
-    from ...ops.guided_filter import _window_counts
-
-    gh, gw = gray.shape
-    r = int(radius)
-    k = (2 * r + 1, 2 * r + 1)
-    counts = _window_counts(gh, gw, r, np.dtype(np.float32).str).reshape(-1)
-    stack = np.empty((gh, gw, 4), np.float32)
-    _fused.gf_stack(np.ascontiguousarray(gray, np.float32).reshape(-1), np.ascontiguousarray(gray2, np.float32).reshape(-1),
-                    np.ascontiguousarray(t, np.float32).reshape(-1), stack.reshape(-1))
-    sums = cv2.boxFilter(stack, -1, k, normalize=False, borderType=cv2.BORDER_CONSTANT)
-    ab = np.empty((gh, gw, 2), np.float32)
-    _fused.gf_coefficients(sums.reshape(-1), counts, np.float32(eps), ab.reshape(-1))
-    sums2 = cv2.boxFilter(ab, -1, k, normalize=False, borderType=cv2.BORDER_CONSTANT)
-    mean_a = np.empty(gh * gw, np.float32)
-    mean_b = np.empty(gh * gw, np.float32)
-    _fused.gf_means(sums2.reshape(-1), counts, mean_a, mean_b)
-    return mean_a.reshape(gh, gw), mean_b.reshape(gh, gw)
 
 
 def _stretch_u8(frame: np.ndarray, low: np.ndarray, high: np.ndarray, dst: np.ndarray | None = None) -> np.ndarray:
@@ -367,11 +207,6 @@ def _stretch_u8(frame: np.ndarray, low: np.ndarray, high: np.ndarray, dst: np.nd
     _fused.affine_u8(a.reshape(-1), out.reshape(-1), 3 * w, np.tile(gain.astype(np.float32), w),
                      np.tile(offset.astype(np.float32), w))
     return out
-
-
-def _fast_dehaze(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool, sharpen: bool, matrix: np.ndarray | None) -> np.ndarray:
-    """Fast path from the frame to the recovered (and colour-corrected) uint8 image."""
-    return _dehaze_rest(frame, _first_pass(frame, stats, p, stretch=stretch, sharpen=sharpen), stats, p, matrix)
 
 
 def _first_pass(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool, sharpen: bool) -> tuple[np.ndarray, ...]:
@@ -392,25 +227,17 @@ def _fuses(frame: np.ndarray, p: dict) -> bool:
     return _gaussian_taps(float(p["sigma"])).shape[0] == _fused.FUSED_BLUR_TAPS and min(frame.shape[:2]) > 3
 
 
-def _first_pass_buffers(frame: np.ndarray, p: dict) -> tuple[np.ndarray, ...]:
-    """``(graysum, gray2sum, smin)``: the guide's sums on the guided-filter grid, the
-    minima on the dark grid."""
-    h, w = frame.shape[:2]
-    s, gh, gw, s_d, ghd, gwd = _grids(h, w, p)[:6]
-    return np.empty(gh * gw, np.float32), np.empty(gh * gw, np.float32), np.empty(ghd * gwd * 3, np.uint8)
-
-
 def _fused_first_pass(frame: np.ndarray, stats: dict, p: dict, nbands: int = 0, within: bool = False):
     """Stretch, blur and combine in one pass over the frame (P of Eq. 6.1 unrounded, as
     the reference blurs it), pooled onto the grids: ``(call, nbands, outputs)``, where
     ``call(lo, hi)`` works bands ``lo .. hi - 1`` (``nbands`` default: 4 per numba
     thread) and ``outputs`` = ``(S, graysum, gray2sum, smin, True)`` once every band is
-    done (:func:`_first_pass`, :func:`_first_pass_buffers`).
+    done (:func:`_first_pass`, :func:`first_pass_buffers`).
     ``within``: the limits are the frame's own extremes, so the stretch does not clip
     (the faster form of :func:`~clearwater.ops._fused.stretch_sharpen_pool`)."""
     h, w = frame.shape[:2]
-    s, gh, gw, s_d, ghd, gwd, kd, f = _grids(h, w, p)
-    graysum, gray2sum, smin = _first_pass_buffers(frame, p)
+    s, gh, gw, s_d, ghd, gwd, kd, f = grids(h, w, p)
+    graysum, gray2sum, smin = first_pass_buffers(frame, p)
     gain, offset = _stretch_affine(stats["low"], stats["high"])
     dst = np.empty(frame.shape, np.uint8)  # S, then the output over it (the final pass works row by row)
     nbands = min(gh, nbands or 4 * numba.get_num_threads())  # (bands of the coarse grid's rows)
@@ -424,153 +251,9 @@ def _fused_first_pass(frame: np.ndarray, stats: dict, p: dict, nbands: int = 0, 
     return call, nbands, (dst, graysum, gray2sum, smin, True)
 
 
-def _chain_first_pass(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool, sharpen: bool) -> tuple[np.ndarray, ...]:
-    """The first pass as a chain (any sigma; or no stretch, or no sharpening): the
-    stretched uint8 frame, OpenCV's separable blur, the combine with pooling."""
-    h, w = frame.shape[:2]
-    s, gh, gw, s_d, ghd, gwd, kd, f = _grids(h, w, p)
-    graysum, gray2sum, smin = _first_pass_buffers(frame, p)
-    amount, threshold = np.float32(p.get("amount", 0.0)), np.float32(p.get("threshold", 0.0))
-    src = _stretch_u8(frame, stats["low"], stats["high"], _buffer("rgb_a", frame.shape, np.uint8)) if stretch else frame
-    if sharpen:
-        g = _gaussian_taps(float(p["sigma"]))
-        blur = cv2.sepFilter2D(src, -1, g, g, dst=_buffer("rgb_b", frame.shape, np.uint8), borderType=cv2.BORDER_REFLECT_101)
-        # a separate output: writing S over the blur it reads made the pass 3.5x slower
-        dst = np.empty(frame.shape, np.uint8)
-    else:
-        blur = dst = src
-    _fused.sharpen_and_pool(
-        src.reshape(-1), blur.reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd, f, amount, threshold, sharpen, graysum, smin,
-        gray2sum,
-    )
-    return dst, graysum, gray2sum, smin, sharpen  # (without sharpening S is the frame or a working buffer)
-
-
-#: The render's dehazing and final pass go in two parts of rows once the guided-filter
-#: grid has at least this many filter radii of rows (each part's grid work then repeats
-#: at most a quarter of the other's).
-SPLIT_RADII = 8
-
-
-def _dehaze_rest(frame: np.ndarray, first: tuple[np.ndarray, ...], stats: dict, p: dict, matrix: np.ndarray | None) -> np.ndarray:
-    """From the first pass's outputs (:func:`_first_pass`): the grid transmission, the
-    grid guided filter, and the final pass (recovery, colour), written over S when S is
-    the pass's own (one frame-sized stream less: 1080p, 2 threads, 2-3 % faster).
-
-    In two parts of rows, top and bottom (:func:`_dehaze_rows`), each from the grids
-    with the rows beyond it that its filters read, so that with 2 threads each thread
-    takes one part from the grid work to the last pixel without waiting for the other
-    (1080p: the transmission and the guided filter as halves side by side, then the
-    final pass over both threads, took 1.2 ms more, most of it in the hand-overs). With
-    1 thread the same two parts, one after the other: the output does not depend on the
-    thread count (the box filters' running sums start at the top of their input)."""
-    d = _dehaze_setup(frame, first, stats, p, matrix)
-    if len(d.rows) == 2 and numba.get_num_threads() >= 2:
-        job = helper_pool(1).submit(_one_thread, _dehaze_rows, d, *d.rows[0])
-        _one_thread(_dehaze_rows, d, *d.rows[1])
-        job.result()
-    else:
-        for y0, y1 in d.rows:
-            _dehaze_rows(d, y0, y1)
-    return d.out
-
-
-class _Dehazing(NamedTuple):
-    """The dehazing of one frame after its first pass (:func:`_dehaze_setup`)."""
-
-    out: np.ndarray  #: the output (S itself when the first pass made S)
-    coefficients: Callable  #: ``(y0, y1) -> coef``: :func:`_part_coefficients` for output rows ``y0 .. y1 - 1``
-    final_rows: Callable  #: ``(coef, y0, y1)``: :func:`_final_rows`
-    rows: list  #: the parts' row ranges
-
-
-def _dehaze_rows(d: _Dehazing, y0: int, y1: int) -> None:
-    """Rows ``y0 .. y1 - 1`` of the output: their coefficients, then the final pass."""
-    d.final_rows(d.coefficients(y0, y1), y0, y1)
-
-
-def _dehaze_setup(frame: np.ndarray, first: tuple[np.ndarray, ...], stats: dict, p: dict, matrix: np.ndarray | None) -> _Dehazing:
-    """What :func:`_dehaze_rest` and :func:`_process` need to dehaze ``frame``'s rows in
-    parts. Nothing is read from the first pass's outputs yet."""
-    h, w = frame.shape[:2]
-    s, gh, gw, s_d, ghd, gwd, kd, f = _grids(h, w, p)
-    dst, graysum, gray2sum, smin, fresh = first
-    atm = np.maximum(np.asarray(stats["atmospheric"], dtype=np.float64), MIN_LIGHT)
-    out = dst if fresh else np.empty_like(frame)
-    r = max(1, round(p["radius"] / s))
-    mat = None if matrix is None else matrix.astype(np.float32).reshape(-1)
-    return _Dehazing(
-        out,
-        functools.partial(_part_coefficients, (h, w), smin.reshape(ghd, gwd, 3), graysum, gray2sum, atm, p, s, kd, f, r),
-        functools.partial(_final_rows, dst, out, atm, p, s, mat),
-        [(0, h)] if gh < SPLIT_RADII * r else [(0, h // 2), (h // 2, h)],
-    )
-
-
-def _part_rows(h: int, w: int, s: int, r: int, y0: int, y1: int) -> tuple[int, int, int, int]:
-    """``(c0, c1, g0, g1)``: the coarse rows whose coefficients output rows ``y0 .. y1 - 1``
-    interpolate from, and those the guided filter reads for them (``2 r`` more each side)."""
-    gh = -(-h // s)
-    ry0, ry1 = _grid_taps(h, w, s)[:2]
-    c0, c1 = int(ry0[y0]), int(ry1[y1 - 1]) + 1
-    return c0, c1, max(0, c0 - 2 * r), min(gh, c1 + 2 * r)
-
-
-def _part_reads(h: int, w: int, p: dict, y0: int, y1: int) -> tuple[int, int]:
-    """The coarse rows of the first pass's outputs that the dehazing of output rows
-    ``y0 .. y1 - 1`` reads (:func:`_part_coefficients`): the guide's sums there and the minima the erosion reads
-    around them (S's rows lie inside)."""
-    s, gh, gw, s_d, ghd, gwd, kd, f = _grids(h, w, p)
-    g0, g1 = _part_rows(h, w, s, max(1, round(p["radius"] / s)), y0, y1)[2:]
-    halo = -(-(kd // 2) // f)
-    return max(0, g0 - halo), min(gh, g1 + halo)
-
-
-def _part_coefficients(shape: tuple[int, int], fmin: np.ndarray, graysum: np.ndarray, gray2sum: np.ndarray, atm: np.ndarray,
-                       p: dict, s: int, kd: int, f: int, r: int, y0: int, y1: int) -> tuple[np.ndarray, np.ndarray, int]:
-    """``(a, b, c0)``: the guided filter's coefficients on coarse rows ``c0 ..`` that
-    output rows ``y0 .. y1 - 1`` interpolate from. The guide, the transmission and the
-    filter are computed on those rows with the ``2 r`` rows beyond them that the two box
-    filters read (their values are then those of the whole grid's)."""
-    h, w = shape
-    gw = -(-w // s)
-    c0, c1, g0, g1 = _part_rows(h, w, s, r, y0, y1)
-    # the block means of the luma and of its square: the guide's variance inside a block,
-    # lost by the block means alone, enters var(I) of the guided filter (as at full
-    # resolution). Without it a lamp-lit or high-contrast frame lost up to 15 dB against
-    # the reference (an above-water colour chart: 39.7 dB; with it 54.3)
-    gray = np.empty((g1 - g0, gw), np.float32)
-    gray2 = np.empty((g1 - g0, gw), np.float32)
-    _fused.guide_means(graysum[g0 * gw : g1 * gw], gray2sum[g0 * gw : g1 * gw], _block_counts(h, w, s).reshape(-1)[g0 * gw : g1 * gw],
-                       gray.reshape(-1), gray2.reshape(-1))
-    t = _grid_transmission(fmin, atm, kd, f, gw, p["omega"], g0, g1)
-    a, b = _guided_rows(gray, gray2, t, r, p["eps"])
-    return a[c0 - g0 : c1 - g0], b[c0 - g0 : c1 - g0], c0
-
-
-def _final_rows(S: np.ndarray, out: np.ndarray, atm: np.ndarray, p: dict, s: int, mat: np.ndarray | None,
-                coef: tuple[np.ndarray, np.ndarray, int], y0: int, y1: int) -> None:
-    """The final pass (recovery, colour) over output rows ``y0 .. y1 - 1``, from
-    coefficients of :func:`_part_coefficients` for these rows or more."""
-    h, w = S.shape[:2]
-    gw = -(-w // s)
-    a, b, c0 = coef
-    ry0, ry1, rwy, cx0, cx1, cwx = _grid_taps(h, w, s)
-    lo, hi = int(ry0[y0]), int(ry1[y1 - 1]) + 1  # the coefficient rows these rows read
-    args = (
-        S[y0:y1].reshape(-1), out[y0:y1].reshape(-1), y1 - y0, w, gw,
-        np.ascontiguousarray(a[lo - c0 : hi - c0]).reshape(-1), np.ascontiguousarray(b[lo - c0 : hi - c0]).reshape(-1),
-        ry0[y0:y1] - np.uint64(lo), ry1[y0:y1] - np.uint64(lo), rwy[y0:y1], cx0, cx1, cwx,
-        atm.astype(np.float32), np.float32(p["t0"]),
-    )
-    if mat is None:
-        _fused.recover_u8(*args)
-    else:
-        _fused.recover_and_colour(*args, mat, _PDEC, _PENC)
-
-
-_PDEC, _PENC = _fused.curve_polynomials()
 _ENC = _fused.encode_lut()
+
+
 _DEC8 = srgb_to_linear(np.arange(256) / 255.0).astype(np.float32)
 
 
@@ -599,7 +282,7 @@ def _adaptation(stats: dict, p: dict) -> np.ndarray:
 def _finish(frame: np.ndarray, first: tuple[np.ndarray, ...], stats: dict, p: dict, m: np.ndarray | None = None) -> np.ndarray:
     """The render after its first pass: dehazing, the adaptation (``m``, else from the
     white), the optional balance."""
-    out = _dehaze_rest(frame, first, stats, p, _adaptation(stats, p) if m is None else m)
+    out = dehaze_after_first_pass(frame, first, stats, p, _adaptation(stats, p) if m is None else m)
     return _fast_balance(out, p["balance_clip"]) if p["balance"] else out
 
 

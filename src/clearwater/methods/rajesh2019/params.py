@@ -4,17 +4,23 @@ from __future__ import annotations
 
 from ...ops.chromatic_adaptation import CATS
 from ...ops.clahe import matlab_clip_limit
+from ...ops.grid_dehaze import CITATION as DCP_CITATION
+from ...ops.grid_dehaze import MIN_LIGHT
 from ...ops.white_estimate import WHITE_METHODS
+from ..dcp import P_DCP
 from ..registry import Param
 
+__all__ = [
+    "CITATION", "MIN_LIGHT", "MIN_WHITE", "P_BALANCE", "P_CLAHE", "P_DCP", "P_SHARPEN", "P_STRETCH", "P_WHITE",
+    "THESIS_CLAHE_CLIP", "THESIS_CLAHE_CLIP_OPENCV",
+]
+
 CITATION = (
-    "V. Rajesh, 'Image Enhancement for Underwater Mining Applications', MSc thesis, ISEP/LSA, 2019; "
-    "K. He, J. Sun, X. Tang, 'Single image haze removal using dark channel prior', TPAMI 2011; "
-    "K. He, J. Sun, X. Tang, 'Guided image filtering', TPAMI 2013; K. He, J. Sun, 'Fast guided filter', 2015"
+    "V. Rajesh, 'Image Enhancement for Underwater Mining Applications', MSc thesis, ISEP/LSA, 2019; " + DCP_CITATION
 )
 
-#: Smallest atmospheric light and white used (0..1): keeps divisions finite on black frames.
-MIN_LIGHT = 1.0 / 255.0
+#: Smallest white used (0..1): keeps divisions finite on black frames (the smallest
+#: atmospheric light is :data:`~clearwater.ops.grid_dehaze.MIN_LIGHT`).
 MIN_WHITE = 1e-4
 #: MATLAB adapthisteq ClipLimit of the thesis' CLAHE step (Rajesh 2019 Sec. 6), and
 #: the same on OpenCV's scale (:func:`~clearwater.ops.clahe.matlab_clip_limit`): 136.15.
@@ -33,15 +39,6 @@ P_SHARPEN = (
     Param("sigma", 1.0, "unsharp mask: Gaussian sigma in pixels", float, 0.3, 10.0),
     Param("amount", 0.8, "unsharp mask: detail gain", float, 0.0, 5.0),
     Param("threshold", 5.0, "unsharp mask: minimum |I - blur| sharpened, 0..255 scale", float, 0.0, 255.0),
-)
-P_DCP = (
-    Param("patch", 15, "dark channel patch side in pixels", int, 1, 101),
-    Param("omega", 0.95, "fraction of the haze removed (He et al. keep 1 - omega): t = 1 - omega * dark(I/A)", float, 0.0, 1.0),
-    Param("t0", 0.1, "lower bound of the transmission", float, 0.01, 1.0),
-    Param("radius", 60, "guided filter radius in pixels", int, 1, 500),
-    Param("eps", 1e-4, "guided filter regularisation (0..1 guide)", float, 1e-8, 1.0),
-    Param("top_fraction", 0.001, "fraction of the brightest dark-channel pixels that give A", float, 1e-5, 0.1),
-    Param("grid", 0, "DCP grid factor s (0 = auto, H // 128 clipped to 1..8): A on the grid in both paths, the fast transmission too", int, 0, 16),
 )
 P_WHITE = (
     Param("white", "gray-world", "white estimate the adaptation starts from", str, choices=WHITE_METHODS),

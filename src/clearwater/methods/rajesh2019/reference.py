@@ -1,6 +1,6 @@
 """The reference path of the three methods: float64 at full resolution, plain numpy and
 OpenCV calls of :mod:`clearwater.ops` (A on the dark-channel grid, as both paths
-define it: :func:`grid_atmospheric_light`)."""
+define it: :func:`~clearwater.ops.grid_dehaze.grid_atmospheric_light`)."""
 
 from __future__ import annotations
 
@@ -8,17 +8,15 @@ from typing import Any
 
 import numpy as np
 
-from ...ops.block_pool import block_pool
 from ...ops.chromatic_adaptation import matrix_rgb_adaptation
 from ...ops.clahe import clahe_lab_continuous
 from ...ops.colour_balance import colour_balance
 from ...ops.colour_spaces import linear_to_srgb, srgb_to_linear
 from ...ops.contrast_stretch import contrast_stretch, stretch_limits
-from ...ops.dark_channel import LUMA, atmospheric_light, dark_channel, recover, transmission
+from ...ops.dark_channel import LUMA, recover, transmission
 from ...ops.guided_filter import guided_filter
 from ...ops.unsharp_mask import unsharp_mask
-from .fast import dark_grid_factor, grid_factor, grid_patch
-from .params import MIN_LIGHT
+from ...ops.grid_dehaze import MIN_LIGHT, grid_atmospheric_light
 from .white import _white
 
 
@@ -27,18 +25,6 @@ def _ref_dehaze(x: np.ndarray, atm: np.ndarray, p: dict) -> np.ndarray:
     t = transmission(x, atm, omega=p["omega"], patch=p["patch"])
     t = guided_filter(x @ LUMA, t, radius=p["radius"], eps=p["eps"])
     return recover(x, t, atm, t0=p["t0"])
-
-
-def grid_atmospheric_light(x: np.ndarray, p: dict) -> np.ndarray:
-    """A as both paths define it (float64 here): the mean colour of the brightest
-    ``top_fraction`` of the grid dark channel, over the block means of ``x``. The grid
-    dark channel is the dark channel of the min-pooled image over ``grid_patch``
-    blocks: the dark channel over a square of about ``patch`` pixels aligned to the
-    blocks (:mod:`clearwater.ops.block_pool`)."""
-    s = dark_grid_factor(grid_factor(x.shape[0], p.get("grid", 0)))
-    k = grid_patch(int(p["patch"]), s)
-    dark = dark_channel(block_pool(x, factor=s, reduce="min"), patch=k)
-    return atmospheric_light(block_pool(x, factor=s, reduce="mean"), dark, top_fraction=p["top_fraction"], mode="mean")
 
 
 def _ref_stats(x: np.ndarray, p: dict, *, stretch: bool, want_white: bool):

@@ -11,23 +11,18 @@ from typing import Any
 import numba
 import numpy as np
 
-from ..._threads import helper_pool
+from ..._threads import helper_pool, on_one_thread
+from ...ops.grid_dehaze import dehaze_rows, dehaze_setup, frame_blocks, grids, part_reads
 from .fast import (
     _adaptation,
-    _dehaze_rows,
-    _dehaze_setup,
     _estimate,
     _estimate_grids,
     _estimate_limits,
     _fast_balance,
     _finish,
-    _frame_blocks,
     _frame_limits,
     _fused_first_pass,
     _fuses,
-    _grids,
-    _one_thread,
-    _part_reads,
     _render,
 )
 
@@ -58,7 +53,7 @@ def _process(frame: np.ndarray, **p: Any) -> np.ndarray:
     that neither core waits. (With numba's parallel loop over the bands beside the
     helper, a static split left one core's bands waiting for the core the helper held:
     slower than no overlap.) Each thread then goes from the bands straight to one part
-    of the dehazing (:func:`_dehaze_rest`) once the bands that part reads are done, and
+    of the dehazing (:func:`dehaze_after_first_pass`) once the bands that part reads are done, and
     the two share the final pass in chunks of rows (:data:`FINAL_CHUNKS`). A stream,
     which smooths the estimate before rendering, goes through ``estimate`` and
     ``render``.
@@ -74,19 +69,19 @@ def _process(frame: np.ndarray, **p: Any) -> np.ndarray:
     if within:
         # the frame's extremes (0.25 ms) are all the first pass needs: meanwhile the
         # helper takes the block statistics (0.7 ms), then the rest of the estimate
-        blocks = helper_pool(1).submit(_one_thread, _frame_blocks, frame, p)
+        blocks = helper_pool(1).submit(on_one_thread, frame_blocks, frame, p)
         first_lim, extremes = _frame_limits(frame)
     else:
         first_lim = _estimate_limits(frame, p, stretch=True)
     call, nbands, first = _fused_first_pass(frame, first_lim, p, nbands=PROCESS_BANDS, within=within)
     threads = numba.get_num_threads()
     h, w = frame.shape[:2]
-    gh = _grids(h, w, p)[1]
+    gh = grids(h, w, p)[1]
     edges = [(b * gh) // nbands for b in range(nbands + 1)]  # the bands' coarse rows (as the kernel splits them)
     bands = itertools.count()  # next() is atomic under the GIL: each band goes to one thread
     parts = itertools.count()
     done = [False] * nbands
-    ready: list = []  # the _Dehazing, once the estimate is in
+    ready: list = []  # the Dehazing, once the estimate is in
     cond = threading.Condition()
 
     failed: list = []  # set by a thread that raised: the other stops waiting for it
@@ -124,13 +119,13 @@ def _process(frame: np.ndarray, **p: Any) -> np.ndarray:
         k = next(parts)
         if k >= len(rows):
             return
-        lo, hi = _part_reads(h, w, p, *rows[k])
+        lo, hi = part_reads(h, w, p, *rows[k])
         need = [b for b in range(nbands) if edges[b] < hi and edges[b + 1] > lo]
         if not wait(lambda: all(done[b] for b in need)):
             return
         if len(rows) == 1:  # a small frame: its one part on every thread
             numba.set_num_threads(threads)
-            _dehaze_rows(d, *rows[k])
+            dehaze_rows(d, *rows[k])
             return
         coef = d.coefficients(*rows[k])
         with cond:
@@ -156,7 +151,7 @@ def _process(frame: np.ndarray, **p: Any) -> np.ndarray:
         try:
             lim = _estimate_limits(frame, p, stretch=True, blocks=blocks.result(), extremes=extremes) if within else first_lim
             stats = _estimate_grids(frame, p, lim, want_white=True)
-            setup = _dehaze_setup(frame, first, stats, p, _adaptation(stats, p))
+            setup = dehaze_setup(frame, first, stats, p, _adaptation(stats, p))
             with cond:
                 ready.append(setup)
                 cond.notify_all()
@@ -166,9 +161,9 @@ def _process(frame: np.ndarray, **p: Any) -> np.ndarray:
             fail()
             raise
 
-    job = helper_pool(1).submit(_one_thread, helper)
+    job = helper_pool(1).submit(on_one_thread, helper)
     try:
-        _one_thread(this_thread)
+        on_one_thread(this_thread)
     finally:
         job.result()  # (the helper's error, if it raised; it has stopped waiting for this thread's if this one did)
     out = ready[0].out
