@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from clearwater.methods import get_method
-from clearwater.ops._clearwater_kernels import render_kernel
+from clearwater.ops._global_colour_pass import render_kernel
 
 cw = importlib.import_module("clearwater.methods.clearwater")
 METHOD = get_method("clearwater")

@@ -321,13 +321,13 @@ def test_process_raises_from_either_thread_without_hanging(monkeypatch, where):
                 raise RuntimeError("injected")
             monkeypatch.setattr(schedule, "_estimate_grids", broken)
         else:
-            kernel = fast._fused.stretch_sharpen_pool
+            kernel = fast.kernels.stretch_sharpen_pool
 
             def broken(*args):
                 if args[-3] == 5:  # band 5, on whichever thread takes it
                     raise RuntimeError("injected")
                 return kernel(*args)
-            monkeypatch.setattr(fast._fused, "stretch_sharpen_pool", broken)
+            monkeypatch.setattr(fast.kernels, "stretch_sharpen_pool", broken)
         result: list = []
 
         def run() -> None:

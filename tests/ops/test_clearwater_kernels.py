@@ -5,7 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from clearwater.ops._clearwater_kernels import channel_means, compensated_planes, halve_u8_to_f32
+from clearwater.ops._channel_means import channel_means
+from clearwater.ops._compensated_planes import compensated_planes
+from clearwater.ops._halve import halve_u8_to_f32
 
 
 @pytest.mark.parametrize("shape", [(135, 240, 3), (256, 256, 3), (1, 300, 3), (300, 1, 3), (1, 1, 3), (7, 5, 4), (9, 11, 1)])

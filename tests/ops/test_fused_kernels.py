@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from clearwater._threads import get_threads, set_threads
-from clearwater.ops import _fused
+from clearwater.methods.rajesh2019 import kernels
+from clearwater.ops import _grid_dark_channel, _grid_guided_filter, _grid_pooling, _grid_recover, _srgb_polynomials
 from clearwater.ops.block_pool import block_pool
 from clearwater.ops.colour_spaces import linear_to_srgb, srgb_to_linear
 from clearwater.ops.unsharp_mask import gaussian_ksize
@@ -28,7 +29,7 @@ def _frame(h=H, w=W):
 def test_histogram3_equals_bincount():
     img = _frame()
     hist = np.zeros((5, 768), np.int64)
-    _fused.histogram3(img.reshape(-1), H, W, hist)
+    kernels.histogram3(img.reshape(-1), H, W, hist)
     ref = np.concatenate([np.bincount(img[..., c].ravel(), minlength=256) for c in range(3)])
     np.testing.assert_array_equal(hist.sum(0), ref)
 
@@ -47,7 +48,7 @@ def test_sharpen_and_pool_matches_unsharp_formula():
     graysum = np.empty(GHC * GWC, np.float32)
     gray2sum = np.empty(GHC * GWC, np.float32)
     bmin = np.empty(GH * GW * 3, np.uint8)
-    _fused.sharpen_and_pool(src.reshape(-1), blur.reshape(-1), dst.reshape(-1), H, W, S, GH, GW, F, np.float32(0.8),
+    _grid_pooling.sharpen_and_pool(src.reshape(-1), blur.reshape(-1), dst.reshape(-1), H, W, S, GH, GW, F, np.float32(0.8),
                             np.float32(5.0), True, graysum, bmin, gray2sum)
     d = src.astype(np.float64) - blur
     sharp = np.clip(np.rint(src + np.where(np.abs(d) >= 5, 0.8 * d, 0.0)), 0, 255)
@@ -84,7 +85,7 @@ def test_stretch_sharpen_pool_is_the_unsharp_mask_of_the_float_stretch(s, f, wit
         offset = np.array([-30.0, 4.0, -80.0])  # clips at both ends in the third channel
     p = np.clip(img * gain + offset, 0, 255)  # Eq. 6.1 on 0..255, not rounded (as the reference)
     taps = cv2.getGaussianKernel(gaussian_ksize(1.0), 1.0).astype(np.float32).reshape(-1)
-    assert taps.shape[0] == _fused.FUSED_BLUR_TAPS
+    assert taps.shape[0] == kernels.FUSED_BLUR_TAPS
     blur = cv2.GaussianBlur(p, (7, 7), 1.0, borderType=cv2.BORDER_REFLECT_101)
     d = p - blur
     sharp = np.clip(np.floor(p + np.where(np.abs(d) >= 5, 0.8 * d, 0.0) + 0.5), 0, 255)  # the kernels round half up
@@ -100,7 +101,7 @@ def test_stretch_sharpen_pool_is_the_unsharp_mask_of_the_float_stretch(s, f, wit
         gray2sum = np.full(ghc * gwc, np.nan, np.float32)
         bmin = np.empty(gh * gw * 3, np.uint8)
         for b0, b1 in calls:
-            _fused.stretch_sharpen_pool(img.reshape(-1), dst.reshape(-1), H, W, s, gh, gw, f, np.tile(gain.astype(np.float32), W),
+            kernels.stretch_sharpen_pool(img.reshape(-1), dst.reshape(-1), H, W, s, gh, gw, f, np.tile(gain.astype(np.float32), W),
                                         np.tile(offset.astype(np.float32), W), taps, np.float32(0.8), np.float32(5.0),
                                         graysum, bmin, gray2sum, nbands, b0, b1, within)
         assert np.abs(dst.astype(int) - sharp).max() <= 1  # float32 against float64 at the rounding and the gate
@@ -116,7 +117,7 @@ def test_sharpen_and_pool_without_sharpening_pools_the_input():
     graysum = np.empty(GHC * GWC, np.float32)
     gray2sum = np.empty(GHC * GWC, np.float32)
     bmin = np.empty(GH * GW * 3, np.uint8)
-    _fused.sharpen_and_pool(src.reshape(-1), src.reshape(-1), src.reshape(-1), H, W, S, GH, GW, F, np.float32(0.8),
+    _grid_pooling.sharpen_and_pool(src.reshape(-1), src.reshape(-1), src.reshape(-1), H, W, S, GH, GW, F, np.float32(0.8),
                             np.float32(5.0), False, graysum, bmin, gray2sum)
     _assert_block_statistics(src, graysum, gray2sum, bmin)
 
@@ -138,7 +139,7 @@ def test_block_min_sums_equal_block_pool(h, w, s, f):
     gh2, gw2 = -(-h // (s * f)), -(-w // (s * f))
     bmin = np.empty(gh * gw * 3, np.uint8)
     wsum = np.empty(gh2 * gw2 * 3, np.float32)
-    _fused.block_min_sums(img.reshape(-1), h, w, s, gw, f, bmin, wsum)
+    _grid_pooling.block_min_sums(img.reshape(-1), h, w, s, gw, f, bmin, wsum)
     np.testing.assert_array_equal(bmin.reshape(gh, gw, 3), block_pool(img, factor=s, reduce="min"))
     np.testing.assert_array_equal(wsum.reshape(gh2, gw2, 3), _block_sums(img, s * f))  # integer sums: exact
 
@@ -153,7 +154,7 @@ def test_top_mean_blocks_is_the_mean_of_the_brightest_cells(s):
              (np.arange(gh * gw) // 70 % 3 * 100).astype(np.uint8)]  # long runs: whole chunks above, others below
     for dark, n in itertools.product(cases, (1, 7, 40, 150, gh * gw)):
         out = np.empty(3)
-        _fused.top_mean_blocks(dark, img.reshape(-1), 38, 53, s, n, out)
+        _grid_dark_channel.top_mean_blocks(dark, img.reshape(-1), 38, 53, s, n, out)
         order = np.argsort(-dark.astype(int), kind="stable")
         thr = dark[order[n - 1]]
         above, tied = dark > thr, dark == thr
@@ -167,14 +168,14 @@ def test_block_mean_norm_min_is_the_pooled_dark_channel_of_i_over_a():
     eroded = cv2.erode(img, np.ones((7, 7), np.uint8))
     atm = np.array([0.8, 0.6, 0.9])
     pooled = np.empty(GH * GW, np.float32)
-    _fused.block_mean_norm_min(eroded.reshape(-1), (1 / (255 * atm)).astype(np.float32), H, W, S, GH, GW, pooled)
+    _grid_dark_channel.block_mean_norm_min(eroded.reshape(-1), (1 / (255 * atm)).astype(np.float32), H, W, S, GH, GW, pooled)
     ref = cv2.erode((img / 255.0 / atm).min(axis=2), np.ones((7, 7), np.uint8))  # dark(I / A)
     np.testing.assert_allclose(pooled.reshape(GH, GW), block_pool(ref, factor=S, reduce="mean"), rtol=1e-5)
 
 
 def _grid_args(a, b):
-    ry0, ry1, rwy = _fused.grid_axis(H, S, GH)
-    cx0, cx1, cwx = _fused.grid_axis(W, S, GW)
+    ry0, ry1, rwy = _grid_recover.grid_axis(H, S, GH)
+    cx0, cx1, cwx = _grid_recover.grid_axis(W, S, GW)
     return (a.astype(np.float32).reshape(-1), b.astype(np.float32).reshape(-1), ry0, ry1, rwy, cx0, cx1, cwx)
 
 
@@ -187,27 +188,27 @@ def test_recovery_kernels_match_formula_with_constant_coefficients():
     t = np.maximum(0.5 * gray + 0.2, 0.1)
     j = np.clip((src / 255.0 - atm) / t[..., None] + atm, 0, 1)
     out = np.empty_like(src)
-    _fused.recover_u8(src.reshape(-1), out.reshape(-1), H, W, GW, *_grid_args(a, b), atm, np.float32(0.1))
+    _grid_recover.recover_u8(src.reshape(-1), out.reshape(-1), H, W, GW, *_grid_args(a, b), atm, np.float32(0.1))
     assert np.abs(out.astype(int) - np.rint(j * 255)).max() <= 1
     m = np.array([[1.1, -0.05, -0.05], [0.0, 0.9, 0.1], [0.02, 0.03, 0.95]])
-    pdec, penc = _fused.curve_polynomials()
-    _fused.recover_and_colour(src.reshape(-1), out.reshape(-1), H, W, GW, *_grid_args(a, b), atm, np.float32(0.1),
+    pdec, penc = _srgb_polynomials.curve_polynomials()
+    _grid_recover.recover_and_colour(src.reshape(-1), out.reshape(-1), H, W, GW, *_grid_args(a, b), atm, np.float32(0.1),
                               m.astype(np.float32).reshape(-1), pdec, penc)
     ref = np.rint(255 * linear_to_srgb(np.clip(srgb_to_linear(j) @ m.T, 0, 1)))
     assert np.abs(out.astype(int) - ref).max() <= 1
     # the render writes the output over S: in place, the same values
     inplace = src.copy()
-    _fused.recover_and_colour(inplace.reshape(-1), inplace.reshape(-1), H, W, GW, *_grid_args(a, b), atm, np.float32(0.1),
+    _grid_recover.recover_and_colour(inplace.reshape(-1), inplace.reshape(-1), H, W, GW, *_grid_args(a, b), atm, np.float32(0.1),
                               m.astype(np.float32).reshape(-1), pdec, penc)
     np.testing.assert_array_equal(inplace, out)
-    _fused.recover_u8(src.reshape(-1), out.reshape(-1), H, W, GW, *_grid_args(a, b), atm, np.float32(0.1))
+    _grid_recover.recover_u8(src.reshape(-1), out.reshape(-1), H, W, GW, *_grid_args(a, b), atm, np.float32(0.1))
     inplace = src.copy()
-    _fused.recover_u8(inplace.reshape(-1), inplace.reshape(-1), H, W, GW, *_grid_args(a, b), atm, np.float32(0.1))
+    _grid_recover.recover_u8(inplace.reshape(-1), inplace.reshape(-1), H, W, GW, *_grid_args(a, b), atm, np.float32(0.1))
     np.testing.assert_array_equal(inplace, out)
 
 
 def test_grid_axis_interpolates_between_block_centres():
-    i0, i1, wt = _fused.grid_axis(16, 4, 4)
+    i0, i1, wt = _grid_recover.grid_axis(16, 4, 4)
     pos = i0 + wt * (i1.astype(int) - i0)
     centres = np.arange(16) - 1.5
     np.testing.assert_allclose(pos[2:14], np.clip(centres / 4, 0, 3)[2:14], atol=1e-6)
@@ -215,16 +216,16 @@ def test_grid_axis_interpolates_between_block_centres():
 
 
 def test_curve_polynomials_error_bound():
-    pdec, penc = _fused.curve_polynomials()
+    pdec, penc = _srgb_polynomials.curve_polynomials()
     v = np.linspace(0.04045, 1, 5001)
     assert np.abs(np.polynomial.polynomial.polyval(v, pdec.astype(np.float64)) - srgb_to_linear(v)).max() * 255 < 0.01
     x = np.linspace(0.0031308, 1, 5001)
     q = np.sqrt(x)
-    enc = np.where(q > _fused.ENCODE_SPLIT, np.polynomial.polynomial.polyval(q, penc[1].astype(np.float64)),
+    enc = np.where(q > _srgb_polynomials.ENCODE_SPLIT, np.polynomial.polynomial.polyval(q, penc[1].astype(np.float64)),
                    np.polynomial.polynomial.polyval(q, penc[0].astype(np.float64)))
     assert np.abs(enc - linear_to_srgb(x)).max() * 255 < 0.01
     # the pieces meet: no step in the curve at the split
-    at = np.float64(_fused.ENCODE_SPLIT)
+    at = np.float64(_srgb_polynomials.ENCODE_SPLIT)
     assert abs(np.polynomial.polynomial.polyval(at, penc[0].astype(np.float64))
                - np.polynomial.polynomial.polyval(at, penc[1].astype(np.float64))) * 255 < 0.01
 
@@ -248,7 +249,7 @@ def test_grid_recover_equals_numpy_and_means():
     atm = np.array([0.8, 0.7, 0.9], np.float32)
     out = np.empty((50, 3), np.float32)
     means = np.empty(3)
-    _fused.grid_recover(p.reshape(-1), a, b, g, atm, np.float32(0.1), out.reshape(-1), means)
+    _grid_recover.grid_recover(p.reshape(-1), a, b, g, atm, np.float32(0.1), out.reshape(-1), means)
     t = np.maximum(a.astype(float) * g + b, 0.1)[:, None]
     ref = np.clip((p - atm.astype(float)) / t + atm, 0, 1)
     np.testing.assert_allclose(out, ref, atol=1e-5)
@@ -262,7 +263,7 @@ def test_guide_means_are_sums_over_counts():
     counts = RNG.uniform(1, 64, n).astype(np.float32) * 255
     gray = np.empty(n, np.float32)
     gray2 = np.empty(n, np.float32)
-    _fused.guide_means(graysum, gray2sum, counts, gray, gray2)
+    _grid_guided_filter.guide_means(graysum, gray2sum, counts, gray, gray2)
     np.testing.assert_allclose(gray, graysum / counts.astype(np.float64), rtol=1e-6)
     np.testing.assert_allclose(gray2, gray2sum / counts.astype(np.float64) / 255, rtol=1e-6)
 
@@ -271,6 +272,6 @@ def test_channel_extremes_are_the_per_channel_min_and_max():
     img = _frame(38, 53)
     img[5, 7, 1], img[37, 52, 2], img[0, 0, 0] = 3, 251, 250  # isolated extremes in single channels
     lo, hi = np.empty(3, np.uint8), np.empty(3, np.uint8)
-    _fused.channel_extremes(img.reshape(-1), 53 * 3, lo, hi)
+    kernels.channel_extremes(img.reshape(-1), 53 * 3, lo, hi)
     np.testing.assert_array_equal(lo, img.reshape(-1, 3).min(0))
     np.testing.assert_array_equal(hi, img.reshape(-1, 3).max(0))

@@ -34,7 +34,7 @@ pass (see /work/shared/PERFORMANCE.md for why this is fast):
 Global statistics (``estimate``, computed on a copy block-averaged by a power of
 two so that its long side is at most ``stats_size``): ``lamp_gain`` (a 9x16 gain grid), ``compensation`` (the two gains of
 step 2), ``low`` and ``high`` (step 3). ``render`` applies them with the fused numba
-kernel :func:`clearwater.ops._clearwater_kernels.render_kernel`; ``reference`` is the
+kernel :func:`clearwater.ops._global_colour_pass.render_kernel`; ``reference`` is the
 same computation written plainly in float64.
 
 Parameters were chosen on ``lsui_test_sample`` only (a coordinate search on mean PSNR
@@ -51,7 +51,10 @@ import numba
 import numpy as np
 
 from .._threads import helper_pool
-from ..ops._clearwater_kernels import channel_means, compensated_planes, halve_u8_to_f32, render_kernel
+from ..ops._channel_means import channel_means
+from ..ops._compensated_planes import compensated_planes
+from ..ops._global_colour_pass import render_kernel
+from ..ops._halve import halve_u8_to_f32
 from ..ops.channel_compensation import compensate_channels, compensation_gains
 from ..ops.histogram_stretch import saturation_limits
 from ..ops.lamp_compensation import GRID_COLS, GRID_ROWS, gain_grid, illumination_grid, nonuniformity_weight, upsample_grid
@@ -124,7 +127,8 @@ def _stats_from_small(small: np.ndarray, *, red: float, blue: float, low_percent
 
     The fast path (``plain=False``, the estimate of a C-contiguous frame) takes the
     channel means and the compensated channels from compiled kernels that give numpy's
-    values to the bit (:mod:`clearwater.ops._clearwater_kernels`); ``plain`` (the
+    values to the bit (:mod:`clearwater.ops._channel_means`,
+    :mod:`clearwater.ops._compensated_planes`); ``plain`` (the
     reference) uses numpy and the operations themselves.
     """
     if low_percent + high_percent >= 100.0:

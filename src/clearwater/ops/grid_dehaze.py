@@ -18,7 +18,9 @@ coefficients are computed on grids of blocks, the recovery at full resolution:
   recovery ``J = (I - A) / max(t, t0) + A`` and, optionally, a 3x3 on linear light.
 
 The grid: block ``(i, j)`` covers rows ``i*s .. i*s+s-1`` and columns ``j*s .. j*s+s-1``
-(clipped at the far edges). The kernels are in :mod:`clearwater.ops._fused`.
+(clipped at the far edges). The kernels: :mod:`~clearwater.ops._grid_pooling`,
+:mod:`~clearwater.ops._grid_dark_channel`, :mod:`~clearwater.ops._grid_guided_filter`,
+:mod:`~clearwater.ops._grid_recover`.
 
 The steps are public so that a method can put its own first pass in front (the
 thesis pipeline's fused stretch and unsharp mask) and its own colour step behind:
@@ -38,7 +40,7 @@ import numba
 import numpy as np
 
 from .._threads import helper_pool, on_one_thread
-from . import _fused
+from . import _grid_dark_channel, _grid_guided_filter, _grid_pooling, _grid_recover, _srgb_polynomials
 from .block_pool import block_pool
 from .dark_channel import atmospheric_light, dark_channel
 from .guided_filter import _window_counts
@@ -132,10 +134,10 @@ def _block_counts(h: int, w: int, s: int) -> np.ndarray:
 
 @functools.lru_cache(maxsize=16)
 def _grid_taps(h: int, w: int, s: int) -> tuple[np.ndarray, ...]:
-    """The bilinear taps of :func:`~clearwater.ops._fused.grid_axis` for rows and columns
+    """The bilinear taps of :func:`~clearwater.ops._grid_recover.grid_axis` for rows and columns
     (a function of the frame geometry only: cached, read-only)."""
     gh, gw = grid_geometry(h, w, s)
-    taps = _fused.grid_axis(h, s, gh) + _fused.grid_axis(w, s, gw)
+    taps = _grid_recover.grid_axis(h, s, gh) + _grid_recover.grid_axis(w, s, gw)
     for t in taps:
         t.flags.writeable = False
     return taps
@@ -161,16 +163,16 @@ def _pooled_transmission(eroded: np.ndarray, atm: np.ndarray, f: int, gh: int, g
     ghd, gwd = eroded.shape[:2]
     pooled = np.empty(gh * gw, np.float32)
     inv_a = (1.0 / (255.0 * np.asarray(atm, dtype=np.float64))).astype(np.float32)
-    _fused.block_mean_norm_min(eroded.reshape(-1), inv_a, ghd, gwd, f, gh, gw, pooled)
+    _grid_dark_channel.block_mean_norm_min(eroded.reshape(-1), inv_a, ghd, gwd, f, gh, gw, pooled)
     return np.float32(1.0) - np.float32(omega) * pooled.reshape(gh, gw)
 
 
 def frame_blocks(frame: np.ndarray, p: dict) -> dict[str, Any]:
     """The statistics of the grid estimate in one read of ``frame``
-    (:func:`~clearwater.ops._fused.block_min_sums`): the per-channel block minima on the
+    (:func:`~clearwater.ops._grid_pooling.block_min_sums`): the per-channel block minima on the
     dark-channel grid (``pmin``) and the block sums on the grid of :data:`MEAN_GRID`
     (``wsum``), as the statistics of an unstretched frame (gain 1, offset 0); ``image``,
-    the frame itself, gives A's block means (:func:`~clearwater.ops._fused.top_mean_blocks`):
+    the frame itself, gives A's block means (:func:`~clearwater.ops._grid_dark_channel.top_mean_blocks`):
     it may be a working buffer of the caller's, read by :func:`grid_light` of the same
     frame only."""
     h, w = frame.shape[:2]
@@ -179,7 +181,7 @@ def frame_blocks(frame: np.ndarray, p: dict) -> dict[str, Any]:
     img = np.ascontiguousarray(frame).reshape(-1)
     bmin = np.empty(ghd * gwd * 3, np.uint8)
     wsum = np.empty(ghw * gww * 3, np.float32)
-    _fused.block_min_sums(img, h, w, s_d, gwd, s * MEAN_GRID // s_d, bmin, wsum)
+    _grid_pooling.block_min_sums(img, h, w, s_d, gwd, s * MEAN_GRID // s_d, bmin, wsum)
     return {"gain": np.ones(3), "offset": np.zeros(3), "pmin": bmin, "wsum": wsum, "image": img, "pmin_of_p": True}
 
 
@@ -204,15 +206,15 @@ def _guided_rows(gray: np.ndarray, gray2: np.ndarray, t: np.ndarray, radius: int
     k = (2 * r + 1, 2 * r + 1)
     counts = _window_counts(gh, gw, r, np.dtype(np.float32).str).reshape(-1)
     stack = np.empty((gh, gw, 4), np.float32)
-    _fused.gf_stack(np.ascontiguousarray(gray, np.float32).reshape(-1), np.ascontiguousarray(gray2, np.float32).reshape(-1),
+    _grid_guided_filter.gf_stack(np.ascontiguousarray(gray, np.float32).reshape(-1), np.ascontiguousarray(gray2, np.float32).reshape(-1),
                     np.ascontiguousarray(t, np.float32).reshape(-1), stack.reshape(-1))
     sums = cv2.boxFilter(stack, -1, k, normalize=False, borderType=cv2.BORDER_CONSTANT)
     ab = np.empty((gh, gw, 2), np.float32)
-    _fused.gf_coefficients(sums.reshape(-1), counts, np.float32(eps), ab.reshape(-1))
+    _grid_guided_filter.gf_coefficients(sums.reshape(-1), counts, np.float32(eps), ab.reshape(-1))
     sums2 = cv2.boxFilter(ab, -1, k, normalize=False, borderType=cv2.BORDER_CONSTANT)
     mean_a = np.empty(gh * gw, np.float32)
     mean_b = np.empty(gh * gw, np.float32)
-    _fused.gf_means(sums2.reshape(-1), counts, mean_a, mean_b)
+    _grid_guided_filter.gf_means(sums2.reshape(-1), counts, mean_a, mean_b)
     return mean_a.reshape(gh, gw), mean_b.reshape(gh, gw)
 
 
@@ -320,7 +322,7 @@ def _part_coefficients(shape: tuple[int, int], fmin: np.ndarray, graysum: np.nda
     # the reference (an above-water colour chart: 39.7 dB; with it 54.3)
     gray = np.empty((g1 - g0, gw), np.float32)
     gray2 = np.empty((g1 - g0, gw), np.float32)
-    _fused.guide_means(graysum[g0 * gw : g1 * gw], gray2sum[g0 * gw : g1 * gw], _block_counts(h, w, s).reshape(-1)[g0 * gw : g1 * gw],
+    _grid_guided_filter.guide_means(graysum[g0 * gw : g1 * gw], gray2sum[g0 * gw : g1 * gw], _block_counts(h, w, s).reshape(-1)[g0 * gw : g1 * gw],
                        gray.reshape(-1), gray2.reshape(-1))
     t = _grid_transmission(fmin, atm, kd, f, gw, p["omega"], g0, g1)
     a, b = _guided_rows(gray, gray2, t, r, p["eps"])
@@ -343,12 +345,12 @@ def _final_rows(S: np.ndarray, out: np.ndarray, atm: np.ndarray, p: dict, s: int
         atm.astype(np.float32), np.float32(p["t0"]),
     )
     if mat is None:
-        _fused.recover_u8(*args)
+        _grid_recover.recover_u8(*args)
     else:
-        _fused.recover_and_colour(*args, mat, _PDEC, _PENC)
+        _grid_recover.recover_and_colour(*args, mat, _PDEC, _PENC)
 
 
-_PDEC, _PENC = _fused.curve_polynomials()
+_PDEC, _PENC = _srgb_polynomials.curve_polynomials()
 
 
 def grid_atmospheric_light(x: np.ndarray, p: dict) -> np.ndarray:
@@ -369,7 +371,7 @@ def grid_light(shape: tuple[int, ...], p: dict, blocks: dict[str, Any], pmin: np
     grid ((ghd, gwd, 3) uint8), and the block means of the frame I
     (``blocks["image"]``, :func:`frame_blocks`): the mean of P's block means over the
     brightest cells of the grid dark channel (the block minima eroded over ``kd``
-    cells; :func:`~clearwater.ops._fused.top_mean_blocks`), the definition of
+    cells; :func:`~clearwater.ops._grid_dark_channel.top_mean_blocks`), the definition of
     :func:`grid_atmospheric_light`. ``eroded``: the per-channel erosion of ``pmin``,
     which also gives the transmission (:func:`dehazed_grid`)."""
     h, w = shape[:2]
@@ -379,10 +381,10 @@ def grid_light(shape: tuple[int, ...], p: dict, blocks: dict[str, Any], pmin: np
     # its channel minimum (erosion commutes with the minimum over the channels)
     eroded = _erode(np.ascontiguousarray(pmin), kd)
     dark = np.empty(ghd * gwd, np.uint8)
-    _fused.channel_min(eroded.reshape(-1), dark)
+    _grid_dark_channel.channel_min(eroded.reshape(-1), dark)
     n = max(1, int(ghd * gwd * float(p["top_fraction"])))
     mean_i = np.empty(3)  # the mean block means over the brightest cells of the grid dark channel
-    _fused.top_mean_blocks(dark, blocks["image"], h, w, s_d, n, mean_i)
+    _grid_dark_channel.top_mean_blocks(dark, blocks["image"], h, w, s_d, n, mean_i)
     atm = np.maximum(np.clip(mean_i * gain + offset / 255.0, 0.0, 1.0), MIN_LIGHT)  # P's, 0..1
     return atm, eroded
 
@@ -402,13 +404,13 @@ def dehazed_grid(shape: tuple[int, ...], p: dict, blocks: dict[str, Any], eroded
     gh, gw = grid_geometry(h, w, sw)
     pmean = np.empty((gh, gw, 3), np.float32)
     gray = np.empty((gh, gw), np.float32)
-    _fused.grid_means(blocks["wsum"], _block_counts(h, w, sw).reshape(-1), gain.astype(np.float32),
+    _grid_pooling.grid_means(blocks["wsum"], _block_counts(h, w, sw).reshape(-1), gain.astype(np.float32),
                       (offset / 255.0).astype(np.float32), pmean.reshape(-1), gray.reshape(-1))
     t = _pooled_transmission(eroded, atm, sw // s_d, gh, gw, p["omega"])
     a, b = grid_guided_coefficients(gray, t, max(1, round(p["radius"] / sw)), p["eps"])
     j = np.empty((gh * gw, 3), np.float32)
     means = np.empty(3)
-    _fused.grid_recover(
+    _grid_recover.grid_recover(
         np.ascontiguousarray(pmean, np.float32).reshape(-1), np.ascontiguousarray(a, np.float32).reshape(-1),
         np.ascontiguousarray(b, np.float32).reshape(-1), gray.reshape(-1), atm.astype(np.float32),
         np.float32(p["t0"]), j.reshape(-1), means,
@@ -428,7 +430,7 @@ def grid_estimate(frame: np.ndarray, p: dict) -> dict[str, np.ndarray]:
 def pool_first_pass(src: np.ndarray, p: dict, *, blur: np.ndarray | None = None, amount: float = 0.0,
                     threshold: float = 0.0) -> tuple[np.ndarray, ...]:
     """The one pass over the frame before the grid work
-    (:func:`~clearwater.ops._fused.sharpen_and_pool`): ``(S, graysum, gray2sum, smin,
+    (:func:`~clearwater.ops._grid_pooling.sharpen_and_pool`): ``(S, graysum, gray2sum, smin,
     fresh)``, where S is ``src``, or with ``blur`` (``src`` blurred) the unsharp combine
     ``src + amount (src - blur)`` where ``|src - blur| >= threshold`` in a new array
     (``fresh``: the final pass may then write the output over it), and its statistics on
@@ -439,7 +441,7 @@ def pool_first_pass(src: np.ndarray, p: dict, *, blur: np.ndarray | None = None,
     sharpen = blur is not None
     # a separate output: writing S over the blur it reads made the pass 3.5x slower
     dst = np.empty(src.shape, np.uint8) if sharpen else src
-    _fused.sharpen_and_pool(
+    _grid_pooling.sharpen_and_pool(
         src.reshape(-1), (blur if sharpen else src).reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd, f, np.float32(amount),
         np.float32(threshold), sharpen, graysum, smin, gray2sum,
     )

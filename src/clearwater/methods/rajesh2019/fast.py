@@ -1,6 +1,6 @@
 """The fast path of the three methods: uint8 at full resolution, the dark channel prior
 on grids (:mod:`clearwater.ops.grid_dehaze`) behind the thesis' stretch and unsharp
-mask, fused per-pixel passes (:mod:`clearwater.ops._fused`). See the package's
+mask, fused per-pixel passes (:mod:`.kernels`). See the package's
 docstring for what it computes."""
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ import cv2
 import numba
 import numpy as np
 
-from ...ops import _fused
+from ...ops import _srgb_polynomials
 from ...ops.chromatic_adaptation import matrix_rgb_adaptation
 from ...ops.clahe import clahe_lab_continuous
 from ...ops.colour_spaces import srgb_to_linear
@@ -29,6 +29,7 @@ from ...ops.grid_dehaze import (
     pool_first_pass,
 )
 from ...ops.unsharp_mask import gaussian_ksize
+from . import kernels
 from .params import MIN_WHITE
 from .white import _white, _white_from_hist
 
@@ -71,7 +72,7 @@ def _histogram_limits(frame: np.ndarray, clip_percent: float) -> tuple[np.ndarra
     the full-resolution histogram (one fused pass)."""
     h, w = frame.shape[:2]
     hist = np.zeros((max(1, min(h, 16)), 768), np.int64)
-    _fused.histogram3(frame.reshape(-1), h, w, hist)
+    kernels.histogram3(frame.reshape(-1), h, w, hist)
     return _limits_from_hist(hist.sum(axis=0).reshape(3, 256), clip_percent)
 
 
@@ -106,7 +107,7 @@ def _grid_estimate(frame: np.ndarray, p: dict, *, stretch: bool, want_white: boo
     channel, so P's block minima are the stretched block minima, exactly, and without
     clipping P's block means are the stretched block means. A: the mean of P's block
     means over the brightest cells of the grid dark channel (the block minima eroded
-    over ``kd`` cells; :func:`~clearwater.ops._fused.top_mean_blocks`), the definition
+    over ``kd`` cells; :func:`~clearwater.ops._grid_dark_channel.top_mean_blocks`), the definition
     both paths share (:func:`grid_atmospheric_light`). The white: the estimator on P dehazed on the
     coarse grid (:func:`_grid_transmission`, the grid guided filter on the block means),
     as the render step does for the sharpened frame.
@@ -149,7 +150,7 @@ def _frame_limits(frame: np.ndarray) -> tuple[dict[str, np.ndarray], tuple[np.nd
     statistics): ``(limits, (lo8, hi8))``."""
     lo8, hi8 = np.empty(3, np.uint8), np.empty(3, np.uint8)
     flat = np.ascontiguousarray(frame).reshape(-1)
-    _fused.channel_extremes(flat, frame.shape[1] * 3, lo8, hi8)
+    kernels.channel_extremes(flat, frame.shape[1] * 3, lo8, hi8)
     return _extreme_limits(lo8, hi8), (lo8, hi8)
 
 
@@ -198,13 +199,13 @@ def _chain_first_pass(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool,
 
 def _stretch_u8(frame: np.ndarray, low: np.ndarray, high: np.ndarray, dst: np.ndarray | None = None) -> np.ndarray:
     """Eq. 6.1 on uint8 (saturating, rounded half up) as a per-channel affine map in one
-    parallel pass (:func:`~clearwater.ops._fused.affine_u8`). A channel with
+    parallel pass (:func:`~clearwater.ops.kernels.affine_u8`). A channel with
     ``high - low <= 1e-6`` passes unchanged."""
     gain, offset = _stretch_affine(low, high)
     a = np.ascontiguousarray(frame)
     out = np.empty_like(a) if dst is None else dst
     w = a.shape[1]
-    _fused.affine_u8(a.reshape(-1), out.reshape(-1), 3 * w, np.tile(gain.astype(np.float32), w),
+    kernels.affine_u8(a.reshape(-1), out.reshape(-1), 3 * w, np.tile(gain.astype(np.float32), w),
                      np.tile(offset.astype(np.float32), w))
     return out
 
@@ -224,7 +225,7 @@ def _first_pass(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool, sharp
 def _fuses(frame: np.ndarray, p: dict) -> bool:
     """Whether stretch, blur and unsharp combine go as one pass (:func:`_fused_first_pass`):
     the Gaussian has the kernel's 7 taps and the frame is larger than 3 x 3."""
-    return _gaussian_taps(float(p["sigma"])).shape[0] == _fused.FUSED_BLUR_TAPS and min(frame.shape[:2]) > 3
+    return _gaussian_taps(float(p["sigma"])).shape[0] == kernels.FUSED_BLUR_TAPS and min(frame.shape[:2]) > 3
 
 
 def _fused_first_pass(frame: np.ndarray, stats: dict, p: dict, nbands: int = 0, within: bool = False):
@@ -234,7 +235,7 @@ def _fused_first_pass(frame: np.ndarray, stats: dict, p: dict, nbands: int = 0, 
     thread) and ``outputs`` = ``(S, graysum, gray2sum, smin, True)`` once every band is
     done (:func:`_first_pass`, :func:`first_pass_buffers`).
     ``within``: the limits are the frame's own extremes, so the stretch does not clip
-    (the faster form of :func:`~clearwater.ops._fused.stretch_sharpen_pool`)."""
+    (the faster form of :func:`~clearwater.ops.kernels.stretch_sharpen_pool`)."""
     h, w = frame.shape[:2]
     s, gh, gw, s_d, ghd, gwd, kd, f = grids(h, w, p)
     graysum, gray2sum, smin = first_pass_buffers(frame, p)
@@ -246,12 +247,12 @@ def _fused_first_pass(frame: np.ndarray, stats: dict, p: dict, nbands: int = 0, 
             np.float32(p["amount"]), np.float32(p["threshold"]), graysum, smin, gray2sum, nbands)
 
     def call(lo: int, hi: int) -> None:
-        _fused.stretch_sharpen_pool(*args, lo, hi, within)
+        kernels.stretch_sharpen_pool(*args, lo, hi, within)
 
     return call, nbands, (dst, graysum, gray2sum, smin, True)
 
 
-_ENC = _fused.encode_lut()
+_ENC = _srgb_polynomials.encode_lut()
 
 
 _DEC8 = srgb_to_linear(np.arange(256) / 255.0).astype(np.float32)
@@ -260,7 +261,7 @@ _DEC8 = srgb_to_linear(np.arange(256) / 255.0).astype(np.float32)
 def _fast_balance(out: np.ndarray, clip_percent: float) -> np.ndarray:
     h, w = out.shape[:2]
     hist = np.zeros((max(1, min(h, 8)), 768), np.int64)
-    _fused.histogram3(out.reshape(-1), h, w, hist)
+    kernels.histogram3(out.reshape(-1), h, w, hist)
     lo, hi = _limits_from_hist(hist.sum(axis=0).reshape(3, 256), clip_percent)
     lut = stretch_lut(lo, hi, channels=3)
     return cv2.LUT(out, np.ascontiguousarray(lut.reshape(1, 256, 3)), dst=out)
@@ -299,7 +300,7 @@ def _render_clahe(frame: np.ndarray, stats: dict, **p: Any) -> np.ndarray:
 def _estimate_cc(frame: np.ndarray, **p: Any) -> dict[str, np.ndarray]:
     h, w = frame.shape[:2]
     hist = np.zeros((max(1, min(h, 8)), 768), np.int64)
-    _fused.histogram3(frame.reshape(-1), h, w, hist)
+    kernels.histogram3(frame.reshape(-1), h, w, hist)
     return {"white": _white_from_hist(hist.sum(axis=0).reshape(3, 256), p)}
 
 
@@ -307,5 +308,5 @@ def _render_cc(frame: np.ndarray, stats: dict, **p: Any) -> np.ndarray:
     m = _adaptation(stats, p)
     h, w = frame.shape[:2]
     out = np.empty_like(frame)
-    _fused.colour_matrix_u8(frame.reshape(-1), out.reshape(-1), h, w, m.astype(np.float32).reshape(-1), _DEC8, _ENC)
+    kernels.colour_matrix_u8(frame.reshape(-1), out.reshape(-1), h, w, m.astype(np.float32).reshape(-1), _DEC8, _ENC)
     return _fast_balance(out, p["balance_clip"]) if p["balance"] else out

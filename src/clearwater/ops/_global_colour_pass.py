@@ -1,10 +1,10 @@
-"""Fused per-pixel kernel of the ``clearwater`` method (the fast path), and the estimate's kernels.
+"""The global colour corrections of the ``clearwater`` method in one pass over a uint8 frame (numba).
 
 One pass over a uint8 frame does everything the plain float64 path
 (``clearwater.methods.clearwater._reference``) does pixel by pixel: lamp gain
 (bilinear from the small grid), red/blue compensation, the per-channel stretch, the
 cubic tone curve, the saturation matrix and the blend with the input, then rounding
-to uint8. Written for numba as PERFORMANCE.md recommends: flat indexing, float32
+to uint8. Written for numba: flat indexing, float32
 arithmetic, no table look-ups in the inner loop (so it vectorises),
 ``error_model='numpy'``, ``nogil`` so two frames can be in flight on two cores,
 ``cache=True``. ``fastmath`` only reorders finite arithmetic here (inputs are
@@ -24,7 +24,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-__all__ = ["render_kernel", "channel_means", "halve_u8_to_f32", "compensated_planes"]
+__all__ = ["render_kernel"]
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy", fastmath=True)
@@ -138,76 +138,3 @@ def render_kernel(
             d[k] = np.uint8(min(max(o0, zero), one) * k255 + half)
             d[k + 1] = np.uint8(min(max(o1, zero), one) * k255 + half)
             d[k + 2] = np.uint8(min(max(o2, zero), one) * k255 + half)
-
-
-@numba.njit(cache=True, nogil=True)
-def channel_means(x: np.ndarray) -> np.ndarray:
-    """Per-channel means of a C-contiguous float64 (H, W, C) array.
-
-    The sums run pixel after pixel in memory order, which is how numpy reduces
-    ``x.mean(axis=(0, 1))`` on such an array (kept channel axis innermost), so the
-    result is the same to the bit (no ``fastmath``: no reordering, no fused
-    multiply-add) at a sixth of the time on the estimate's small frame, where numpy's
-    three-element inner loop costs about 25 ns a pixel.
-    """
-    flat = x.reshape(x.shape[0] * x.shape[1], x.shape[2])
-    c = flat.shape[1]
-    acc = np.zeros(c)
-    for i in range(flat.shape[0]):
-        row = flat[i]
-        for k in range(c):
-            acc[k] += row[k]
-    return acc / flat.shape[0]
-
-
-@numba.njit(cache=True, nogil=True, error_model="numpy")
-def halve_u8_to_f32(src: np.ndarray, dst: np.ndarray) -> None:
-    """Exact 2x2 block means of an interleaved uint8 frame, as float32.
-
-    ``src``: (H, W*3) uint8 rows; ``dst``: (H // 2, (W // 2) * 3) float32 (an odd last
-    row or column of ``src`` is dropped). A block's sum of four uint8 values is an
-    integer below 2**24 and a quarter of it is exact in float32, so this equals
-    ``cv2.resize(src.astype(np.float32), ..., INTER_LINEAR)`` at scale 1/2 to the bit
-    (OpenCV's halves and sums are exact there too) without the float32 copy of the
-    frame: 0.16 ms against 0.42 ms on the 960x540 first halving of a 1080p frame.
-    """
-    h = dst.shape[0]
-    n = dst.shape[1]
-    pair = np.empty(2 * n, np.float32)
-    quarter = np.float32(0.25)
-    for y in range(h):
-        a = src[2 * y]
-        b = src[2 * y + 1]
-        for k in range(2 * n):
-            pair[k] = np.float32(np.int32(a[k]) + np.int32(b[k]))
-        d = dst[y]
-        for x in range(n // 3):
-            k = 6 * x
-            d[3 * x] = (pair[k] + pair[k + 3]) * quarter
-            d[3 * x + 1] = (pair[k + 1] + pair[k + 4]) * quarter
-            d[3 * x + 2] = (pair[k + 2] + pair[k + 5]) * quarter
-
-
-@numba.njit(cache=True, nogil=True)
-def compensated_planes(x: np.ndarray, gains: np.ndarray) -> np.ndarray:
-    """Red and blue compensation of a C-contiguous float64 (H, W, 3) frame, as planes.
-
-    Returns (3, H*W) float64: ``r + g_r * (1 - r) * g``, ``g``, ``b + g_b * (1 - b) * g``
-    evaluated in the order numpy evaluates
-    :func:`clearwater.ops.channel_compensation.compensate_channels` (no ``fastmath``), so
-    the values are the same to the bit; laid out by channel so that each channel's
-    order statistics are taken from contiguous memory.
-    """
-    flat = x.reshape(x.shape[0] * x.shape[1], 3)
-    n = flat.shape[0]
-    out = np.empty((3, n))
-    gr = gains[0]
-    gb = gains[1]
-    for i in range(n):
-        r = flat[i, 0]
-        g = flat[i, 1]
-        b = flat[i, 2]
-        out[0, i] = r + gr * (1.0 - r) * g
-        out[1, i] = g
-        out[2, i] = b + gb * (1.0 - b) * g
-    return out
