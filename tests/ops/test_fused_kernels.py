@@ -275,3 +275,17 @@ def test_channel_extremes_are_the_per_channel_min_and_max():
     kernels.channel_extremes(img.reshape(-1), 53 * 3, lo, hi)
     np.testing.assert_array_equal(lo, img.reshape(-1, 3).min(0))
     np.testing.assert_array_equal(hi, img.reshape(-1, 3).max(0))
+
+
+def test_named_kernel_arguments_are_the_kernels_parameters_in_order():
+    # the kernels take flat positional arguments; the named tuples built for them are
+    # splatted (kernel(*job, ...)), so a field out of order would pass one array for another
+    import inspect
+
+    def params(kernel) -> tuple[str, ...]:
+        return tuple(inspect.signature(kernel.py_func).parameters)
+
+    assert kernels.StretchSharpenPool._fields == params(kernels.stretch_sharpen_pool)[:-3]
+    assert params(kernels.stretch_sharpen_pool)[-3:] == ("band_lo", "band_hi", "within")
+    assert _grid_recover.RecoverRows._fields == params(_grid_recover.recover_u8)
+    assert params(_grid_recover.recover_and_colour) == _grid_recover.RecoverRows._fields + ("mat", "pdec", "penc")

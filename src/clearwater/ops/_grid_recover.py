@@ -8,13 +8,36 @@ The grid: block ``(i, j)`` covers rows ``i*s .. i*s+s-1`` and columns ``j*s .. j
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numba as nb
 import numpy as np
 
 from ._jit import JIT_FAST, LB, LG, LR
 from ._srgb_polynomials import ENCODE_SPLIT, decode_srgb, encode_srgb
 
-__all__ = ["grid_axis", "grid_recover", "recover_and_colour", "recover_u8"]
+__all__ = ["RecoverRows", "grid_axis", "grid_recover", "recover_and_colour", "recover_u8"]
+
+
+class RecoverRows(NamedTuple):
+    """The arguments of :func:`recover_u8` (and the first of :func:`recover_and_colour`)
+    with the kernels' names, in their order: ``recover_u8(*rows)``."""
+
+    src: np.ndarray  #: S's rows, interleaved RGB uint8, flat
+    out: np.ndarray  #: the output rows, the same layout (may be ``src``)
+    h: int  #: rows
+    w: int  #: columns
+    gw: int  #: the grid's columns
+    mean_a: np.ndarray  #: the guided filter's mean coefficients on the grid rows read, flat float32
+    mean_b: np.ndarray
+    ry0: np.ndarray  #: per row: the grid rows around it (uint64, from the first grid row passed) and the weight of the second
+    ry1: np.ndarray
+    rwy: np.ndarray
+    cx0: np.ndarray  #: the same per column (:func:`grid_axis`)
+    cx1: np.ndarray
+    cwx: np.ndarray
+    atm: np.ndarray  #: A, float32 (3,)
+    t0: np.float32  #: the lower bound of the transmission
 
 
 def grid_axis(n: int, s: int, g: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

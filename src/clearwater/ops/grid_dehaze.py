@@ -46,7 +46,7 @@ from .dark_channel import atmospheric_light, dark_channel
 from .guided_filter import _window_counts
 
 __all__ = [
-    "CITATION", "MEAN_GRID", "MIN_LIGHT", "SPLIT_RADII", "Dehazing", "dark_grid_factor", "dehaze_after_first_pass",
+    "CITATION", "MEAN_GRID", "MIN_LIGHT", "SPLIT_RADII", "Dehazing", "FirstPass", "Grids", "dark_grid_factor", "dehaze_after_first_pass",
     "dehaze_rows", "dehaze_setup", "dehazed_grid", "fast_dehaze", "first_pass_buffers", "frame_blocks",
     "grid_atmospheric_light", "grid_estimate", "grid_factor", "grid_geometry", "grid_guided_coefficients", "grid_light",
     "grid_patch", "grids", "part_reads", "pool_first_pass",
@@ -104,14 +104,28 @@ def grid_geometry(h: int, w: int, s: int) -> tuple[int, int]:
     return -(-h // s), -(-w // s)
 
 
-def grids(h: int, w: int, p: dict) -> tuple[int, int, int, int, int, int, int, int]:
-    """``(s, gh, gw, s_d, ghd, gwd, kd, f)``: the guided-filter grid, the dark-channel
-    grid, the patch in dark-grid cells and the pooling factor between the two grids."""
+class Grids(NamedTuple):
+    """The two grids of a frame (:func:`grids`)."""
+
+    s: int  #: the guided-filter grid's block side (:func:`grid_factor`)
+    gh: int  #: its rows
+    gw: int  #: its columns
+    s_d: int  #: the dark-channel grid's block side (:func:`dark_grid_factor`)
+    ghd: int  #: its rows
+    gwd: int  #: its columns
+    kd: int  #: the dark channel's patch in dark-grid cells (:func:`grid_patch`)
+    f: int  #: dark-grid cells per guided-filter cell along each axis, ``s // s_d``
+
+
+def grids(h: int, w: int, p: dict) -> Grids:
+    """The guided-filter grid, the dark-channel grid, the patch in dark-grid cells and the
+    pooling factor between the two grids of an ``h x w`` frame, for the parameters ``p``
+    (``grid``, ``patch``)."""
     s = grid_factor(h, p.get("grid", 0))
     s_d = dark_grid_factor(s)
     gh, gw = grid_geometry(h, w, s)
     ghd, gwd = grid_geometry(h, w, s_d)
-    return s, gh, gw, s_d, ghd, gwd, grid_patch(int(p["patch"]), s_d), s // s_d
+    return Grids(s, gh, gw, s_d, ghd, gwd, grid_patch(int(p["patch"]), s_d), s // s_d)
 
 
 def _erode(x: np.ndarray, k: int, dst: np.ndarray | None = None) -> np.ndarray:
@@ -176,7 +190,8 @@ def frame_blocks(frame: np.ndarray, p: dict) -> dict[str, Any]:
     it may be a working buffer of the caller's, read by :func:`grid_light` of the same
     frame only."""
     h, w = frame.shape[:2]
-    s, s_d, ghd, gwd = (grids(h, w, p)[i] for i in (0, 3, 4, 5))
+    g = grids(h, w, p)
+    s, s_d, ghd, gwd = g.s, g.s_d, g.ghd, g.gwd
     ghw, gww = grid_geometry(h, w, s * MEAN_GRID)
     img = np.ascontiguousarray(frame).reshape(-1)
     bmin = np.empty(ghd * gwd * 3, np.uint8)
@@ -218,11 +233,22 @@ def _guided_rows(gray: np.ndarray, gray2: np.ndarray, t: np.ndarray, radius: int
     return mean_a.reshape(gh, gw), mean_b.reshape(gh, gw)
 
 
+class FirstPass(NamedTuple):
+    """The outputs of the one pass over the frame before the grid work
+    (:func:`pool_first_pass`, or a method's own fused pass)."""
+
+    S: np.ndarray  #: the frame the final pass recovers (uint8, the frame's shape)
+    graysum: np.ndarray  #: the sums of S's luma (0..255) over the guided-filter grid's blocks, float32 (gh*gw)
+    gray2sum: np.ndarray  #: the sums of its square over the same blocks, float32 (gh*gw)
+    smin: np.ndarray  #: S's per-channel minima over the dark grid's blocks, uint8 (ghd*gwd*3)
+    fresh: bool  #: S is an array of the pass's own: the final pass may write the output over it
+
+
 def first_pass_buffers(frame: np.ndarray, p: dict) -> tuple[np.ndarray, ...]:
-    """``(graysum, gray2sum, smin)``: the guide's sums on the guided-filter grid, the
-    minima on the dark grid."""
+    """``(graysum, gray2sum, smin)`` of :class:`FirstPass`, allocated for ``frame``."""
     h, w = frame.shape[:2]
-    s, gh, gw, s_d, ghd, gwd = grids(h, w, p)[:6]
+    g = grids(h, w, p)
+    gh, gw, ghd, gwd = g.gh, g.gw, g.ghd, g.gwd
     return np.empty(gh * gw, np.float32), np.empty(gh * gw, np.float32), np.empty(ghd * gwd * 3, np.uint8)
 
 
@@ -232,7 +258,7 @@ def first_pass_buffers(frame: np.ndarray, p: dict) -> tuple[np.ndarray, ...]:
 SPLIT_RADII = 8
 
 
-def dehaze_after_first_pass(frame: np.ndarray, first: tuple[np.ndarray, ...], stats: dict, p: dict, matrix: np.ndarray | None) -> np.ndarray:
+def dehaze_after_first_pass(frame: np.ndarray, first: FirstPass, stats: dict, p: dict, matrix: np.ndarray | None) -> np.ndarray:
     """From the first pass's outputs (:func:`pool_first_pass`): the grid transmission, the
     grid guided filter, and the final pass (recovery, colour), written over S when S is
     the pass's own (one frame-sized stream less: 1080p, 2 threads, 2-3 % faster).
@@ -269,7 +295,7 @@ def dehaze_rows(d: Dehazing, y0: int, y1: int) -> None:
     d.final_rows(d.coefficients(y0, y1), y0, y1)
 
 
-def dehaze_setup(frame: np.ndarray, first: tuple[np.ndarray, ...], stats: dict, p: dict, matrix: np.ndarray | None) -> Dehazing:
+def dehaze_setup(frame: np.ndarray, first: FirstPass, stats: dict, p: dict, matrix: np.ndarray | None) -> Dehazing:
     """What :func:`dehaze_after_first_pass` (and a caller that shares the parts between
     its own threads) needs to dehaze ``frame``'s rows in parts. Nothing is read from
     the first pass's outputs yet."""
@@ -282,8 +308,8 @@ def dehaze_setup(frame: np.ndarray, first: tuple[np.ndarray, ...], stats: dict, 
     mat = None if matrix is None else matrix.astype(np.float32).reshape(-1)
     return Dehazing(
         out,
-        functools.partial(_part_coefficients, (h, w), smin.reshape(ghd, gwd, 3), graysum, gray2sum, atm, p, s, kd, f, r),
-        functools.partial(_final_rows, dst, out, atm, p, s, mat),
+        functools.partial(_part_coefficients, _PartInputs((h, w), smin.reshape(ghd, gwd, 3), graysum, gray2sum, atm, p, s, kd, f, r)),
+        functools.partial(_final_rows, _FinalInputs(dst, out, atm, p, s, mat)),
         [(0, h)] if gh < SPLIT_RADII * r else [(0, h // 2), (h // 2, h)],
     )
 
@@ -307,13 +333,27 @@ def part_reads(h: int, w: int, p: dict, y0: int, y1: int) -> tuple[int, int]:
     return max(0, g0 - halo), min(gh, g1 + halo)
 
 
-def _part_coefficients(shape: tuple[int, int], fmin: np.ndarray, graysum: np.ndarray, gray2sum: np.ndarray, atm: np.ndarray,
-                       p: dict, s: int, kd: int, f: int, r: int, y0: int, y1: int) -> tuple[np.ndarray, np.ndarray, int]:
+class _PartInputs(NamedTuple):
+    """What :func:`_part_coefficients` reads of one frame."""
+
+    shape: tuple[int, int]  #: the frame's (h, w)
+    fmin: np.ndarray  #: the first pass's minima on the dark grid, (ghd, gwd, 3) uint8
+    graysum: np.ndarray  #: the guide's sums (:class:`FirstPass`)
+    gray2sum: np.ndarray
+    atm: np.ndarray  #: A, float64 (3,)
+    p: dict  #: the method's parameters
+    s: int  #: the grids (:class:`Grids`)
+    kd: int
+    f: int
+    r: int  #: the guided filter's radius in grid cells
+
+
+def _part_coefficients(inputs: _PartInputs, y0: int, y1: int) -> tuple[np.ndarray, np.ndarray, int]:
     """``(a, b, c0)``: the guided filter's coefficients on coarse rows ``c0 ..`` that
     output rows ``y0 .. y1 - 1`` interpolate from. The guide, the transmission and the
     filter are computed on those rows with the ``2 r`` rows beyond them that the two box
     filters read (their values are then those of the whole grid's)."""
-    h, w = shape
+    (h, w), fmin, graysum, gray2sum, atm, p, s, kd, f, r = inputs
     gw = -(-w // s)
     c0, c1, g0, g1 = _part_rows(h, w, s, r, y0, y1)
     # the block means of the luma and of its square: the guide's variance inside a block,
@@ -322,32 +362,44 @@ def _part_coefficients(shape: tuple[int, int], fmin: np.ndarray, graysum: np.nda
     # the reference (an above-water colour chart: 39.7 dB; with it 54.3)
     gray = np.empty((g1 - g0, gw), np.float32)
     gray2 = np.empty((g1 - g0, gw), np.float32)
-    _grid_guided_filter.guide_means(graysum[g0 * gw : g1 * gw], gray2sum[g0 * gw : g1 * gw], _block_counts(h, w, s).reshape(-1)[g0 * gw : g1 * gw],
-                       gray.reshape(-1), gray2.reshape(-1))
+    counts = _block_counts(h, w, s).reshape(-1)[g0 * gw : g1 * gw]
+    _grid_guided_filter.guide_means(graysum[g0 * gw : g1 * gw], gray2sum[g0 * gw : g1 * gw], counts, gray.reshape(-1),
+                                    gray2.reshape(-1))
     t = _grid_transmission(fmin, atm, kd, f, gw, p["omega"], g0, g1)
     a, b = _guided_rows(gray, gray2, t, r, p["eps"])
     return a[c0 - g0 : c1 - g0], b[c0 - g0 : c1 - g0], c0
 
 
-def _final_rows(S: np.ndarray, out: np.ndarray, atm: np.ndarray, p: dict, s: int, mat: np.ndarray | None,
-                coef: tuple[np.ndarray, np.ndarray, int], y0: int, y1: int) -> None:
+class _FinalInputs(NamedTuple):
+    """What :func:`_final_rows` reads and writes of one frame."""
+
+    S: np.ndarray  #: the first pass's S (:class:`FirstPass`)
+    out: np.ndarray  #: the output (may be S)
+    atm: np.ndarray  #: A, float64 (3,)
+    p: dict  #: the method's parameters
+    s: int  #: the guided-filter grid's block side
+    mat: np.ndarray | None  #: the 3x3 on linear light, row-major float32 (9,), or None
+
+
+def _final_rows(inputs: _FinalInputs, coef: tuple[np.ndarray, np.ndarray, int], y0: int, y1: int) -> None:
     """The final pass (recovery, colour) over output rows ``y0 .. y1 - 1``, from
     coefficients of :func:`_part_coefficients` for these rows or more."""
+    S, out, atm, p, s, mat = inputs
     h, w = S.shape[:2]
     gw = -(-w // s)
     a, b, c0 = coef
     ry0, ry1, rwy, cx0, cx1, cwx = _grid_taps(h, w, s)
     lo, hi = int(ry0[y0]), int(ry1[y1 - 1]) + 1  # the coefficient rows these rows read
-    args = (
-        S[y0:y1].reshape(-1), out[y0:y1].reshape(-1), y1 - y0, w, gw,
-        np.ascontiguousarray(a[lo - c0 : hi - c0]).reshape(-1), np.ascontiguousarray(b[lo - c0 : hi - c0]).reshape(-1),
-        ry0[y0:y1] - np.uint64(lo), ry1[y0:y1] - np.uint64(lo), rwy[y0:y1], cx0, cx1, cwx,
-        atm.astype(np.float32), np.float32(p["t0"]),
+    rows = _grid_recover.RecoverRows(
+        src=S[y0:y1].reshape(-1), out=out[y0:y1].reshape(-1), h=y1 - y0, w=w, gw=gw,
+        mean_a=np.ascontiguousarray(a[lo - c0 : hi - c0]).reshape(-1), mean_b=np.ascontiguousarray(b[lo - c0 : hi - c0]).reshape(-1),
+        ry0=ry0[y0:y1] - np.uint64(lo), ry1=ry1[y0:y1] - np.uint64(lo), rwy=rwy[y0:y1], cx0=cx0, cx1=cx1, cwx=cwx,
+        atm=atm.astype(np.float32), t0=np.float32(p["t0"]),
     )
     if mat is None:
-        _grid_recover.recover_u8(*args)
+        _grid_recover.recover_u8(*rows)
     else:
-        _grid_recover.recover_and_colour(*args, mat, _PDEC, _PENC)
+        _grid_recover.recover_and_colour(*rows, mat, _PDEC, _PENC)
 
 
 _PDEC, _PENC = _srgb_polynomials.curve_polynomials()
@@ -428,13 +480,11 @@ def grid_estimate(frame: np.ndarray, p: dict) -> dict[str, np.ndarray]:
 
 
 def pool_first_pass(src: np.ndarray, p: dict, *, blur: np.ndarray | None = None, amount: float = 0.0,
-                    threshold: float = 0.0) -> tuple[np.ndarray, ...]:
+                    threshold: float = 0.0) -> FirstPass:
     """The one pass over the frame before the grid work
-    (:func:`~clearwater.ops._grid_pooling.sharpen_and_pool`): ``(S, graysum, gray2sum, smin,
-    fresh)``, where S is ``src``, or with ``blur`` (``src`` blurred) the unsharp combine
-    ``src + amount (src - blur)`` where ``|src - blur| >= threshold`` in a new array
-    (``fresh``: the final pass may then write the output over it), and its statistics on
-    the grids (:func:`first_pass_buffers`)."""
+    (:func:`~clearwater.ops._grid_pooling.sharpen_and_pool`), where S is ``src``, or with
+    ``blur`` (``src`` blurred) the unsharp combine ``src + amount (src - blur)`` where
+    ``|src - blur| >= threshold``, in a new array, and its statistics on the grids."""
     h, w = src.shape[:2]
     s, gh, gw, s_d, ghd, gwd, kd, f = grids(h, w, p)
     graysum, gray2sum, smin = first_pass_buffers(src, p)
@@ -445,7 +495,7 @@ def pool_first_pass(src: np.ndarray, p: dict, *, blur: np.ndarray | None = None,
         src.reshape(-1), (blur if sharpen else src).reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd, f, np.float32(amount),
         np.float32(threshold), sharpen, graysum, smin, gray2sum,
     )
-    return dst, graysum, gray2sum, smin, sharpen  # (without sharpening S is src)
+    return FirstPass(dst, graysum, gray2sum, smin, sharpen)  # (without sharpening S is src)
 
 
 def fast_dehaze(frame: np.ndarray, stats: dict, p: dict) -> np.ndarray:

@@ -20,6 +20,7 @@ from ...ops.colour_spaces import srgb_to_linear
 from ...ops.contrast_stretch import stretch_lut
 from ...ops.grid_dehaze import (
     MEAN_GRID,
+    FirstPass,
     dehaze_after_first_pass,
     dehazed_grid,
     first_pass_buffers,
@@ -184,7 +185,7 @@ def _fast_dehaze(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool, shar
     return dehaze_after_first_pass(frame, _first_pass(frame, stats, p, stretch=stretch, sharpen=sharpen), stats, p, matrix)
 
 
-def _chain_first_pass(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool, sharpen: bool) -> tuple[np.ndarray, ...]:
+def _chain_first_pass(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool, sharpen: bool) -> FirstPass:
     """The first pass as a chain (any sigma; or no stretch, or no sharpening): the
     stretched uint8 frame, OpenCV's separable blur, the combine with pooling
     (:func:`~clearwater.ops.grid_dehaze.pool_first_pass`)."""
@@ -199,7 +200,7 @@ def _chain_first_pass(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool,
 
 def _stretch_u8(frame: np.ndarray, low: np.ndarray, high: np.ndarray, dst: np.ndarray | None = None) -> np.ndarray:
     """Eq. 6.1 on uint8 (saturating, rounded half up) as a per-channel affine map in one
-    parallel pass (:func:`~clearwater.ops.kernels.affine_u8`). A channel with
+    parallel pass (:func:`~clearwater.methods.rajesh2019.kernels.affine_u8`). A channel with
     ``high - low <= 1e-6`` passes unchanged."""
     gain, offset = _stretch_affine(low, high)
     a = np.ascontiguousarray(frame)
@@ -210,11 +211,9 @@ def _stretch_u8(frame: np.ndarray, low: np.ndarray, high: np.ndarray, dst: np.nd
     return out
 
 
-def _first_pass(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool, sharpen: bool) -> tuple[np.ndarray, ...]:
-    """The render's one pass over the frame before the grid work: ``(S, graysum,
-    gray2sum, smin, fresh)``, the sharpened frame and its statistics on the grids;
-    ``fresh``: S is a new array of this call's own (the final pass then writes the
-    output over it)."""
+def _first_pass(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool, sharpen: bool) -> FirstPass:
+    """The render's one pass over the frame before the grid work: the sharpened frame
+    and its statistics on the grids."""
     if stretch and sharpen and _fuses(frame, p):
         call, nbands, first = _fused_first_pass(frame, stats, p)
         call(0, nbands)
@@ -232,29 +231,30 @@ def _fused_first_pass(frame: np.ndarray, stats: dict, p: dict, nbands: int = 0, 
     """Stretch, blur and combine in one pass over the frame (P of Eq. 6.1 unrounded, as
     the reference blurs it), pooled onto the grids: ``(call, nbands, outputs)``, where
     ``call(lo, hi)`` works bands ``lo .. hi - 1`` (``nbands`` default: 4 per numba
-    thread) and ``outputs`` = ``(S, graysum, gray2sum, smin, True)`` once every band is
-    done (:func:`_first_pass`, :func:`first_pass_buffers`).
+    thread) and ``outputs`` (a :class:`~clearwater.ops.grid_dehaze.FirstPass`) are
+    complete once every band is done.
     ``within``: the limits are the frame's own extremes, so the stretch does not clip
-    (the faster form of :func:`~clearwater.ops.kernels.stretch_sharpen_pool`)."""
+    (the faster form of :func:`~clearwater.methods.rajesh2019.kernels.stretch_sharpen_pool`)."""
     h, w = frame.shape[:2]
     s, gh, gw, s_d, ghd, gwd, kd, f = grids(h, w, p)
     graysum, gray2sum, smin = first_pass_buffers(frame, p)
     gain, offset = _stretch_affine(stats["low"], stats["high"])
     dst = np.empty(frame.shape, np.uint8)  # S, then the output over it (the final pass works row by row)
     nbands = min(gh, nbands or 4 * numba.get_num_threads())  # (bands of the coarse grid's rows)
-    args = (np.ascontiguousarray(frame).reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd, f,
-            np.tile(gain.astype(np.float32), w), np.tile(offset.astype(np.float32), w), _gaussian_taps(float(p["sigma"])).reshape(-1),
-            np.float32(p["amount"]), np.float32(p["threshold"]), graysum, smin, gray2sum, nbands)
+    job = kernels.StretchSharpenPool(
+        img=np.ascontiguousarray(frame).reshape(-1), dst=dst.reshape(-1), h=h, w=w, s=s_d, gh=ghd, gw=gwd, f=f,
+        grow=np.tile(gain.astype(np.float32), w), orow=np.tile(offset.astype(np.float32), w),
+        taps=_gaussian_taps(float(p["sigma"])).reshape(-1), amount=np.float32(p["amount"]),
+        threshold=np.float32(p["threshold"]), graysum=graysum, bmin=smin, gray2sum=gray2sum, nbands=nbands,
+    )
 
     def call(lo: int, hi: int) -> None:
-        kernels.stretch_sharpen_pool(*args, lo, hi, within)
+        kernels.stretch_sharpen_pool(*job, lo, hi, within)
 
-    return call, nbands, (dst, graysum, gray2sum, smin, True)
+    return call, nbands, FirstPass(dst, graysum, gray2sum, smin, True)
 
 
 _ENC = _srgb_polynomials.encode_lut()
-
-
 _DEC8 = srgb_to_linear(np.arange(256) / 255.0).astype(np.float32)
 
 
@@ -280,7 +280,7 @@ def _adaptation(stats: dict, p: dict) -> np.ndarray:
     return matrix_rgb_adaptation(np.maximum(np.asarray(stats["white"], dtype=np.float64), MIN_WHITE), cat=p["cat"])
 
 
-def _finish(frame: np.ndarray, first: tuple[np.ndarray, ...], stats: dict, p: dict, m: np.ndarray | None = None) -> np.ndarray:
+def _finish(frame: np.ndarray, first: FirstPass, stats: dict, p: dict, m: np.ndarray | None = None) -> np.ndarray:
     """The render after its first pass: dehazing, the adaptation (``m``, else from the
     white), the optional balance."""
     out = dehaze_after_first_pass(frame, first, stats, p, _adaptation(stats, p) if m is None else m)

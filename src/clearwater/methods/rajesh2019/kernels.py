@@ -5,13 +5,41 @@ Options and indexing as in :mod:`clearwater.ops._jit`."""
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numba as nb
 import numpy as np
 
 from ...ops._grid_pooling import add_luma_squares, add_pooled, pool_2x2, pool_3x3, pool_block_row
 from ...ops._jit import JIT, JIT_FAST
 
-__all__ = ["FUSED_BLUR_TAPS", "affine_u8", "channel_extremes", "colour_matrix_u8", "histogram3", "stretch_sharpen_pool"]
+__all__ = [
+    "FUSED_BLUR_TAPS", "StretchSharpenPool", "affine_u8", "channel_extremes", "colour_matrix_u8", "histogram3",
+    "stretch_sharpen_pool",
+]
+
+
+class StretchSharpenPool(NamedTuple):
+    """The arguments of :func:`stretch_sharpen_pool` before the bands, with the kernel's
+    names, in its order: ``stretch_sharpen_pool(*job, band_lo, band_hi, within)``."""
+
+    img: np.ndarray  #: the frame I, interleaved RGB uint8, flat
+    dst: np.ndarray  #: S, the same layout
+    h: int  #: the frame's rows
+    w: int  #: its columns
+    s: int  #: the dark grid's block side (the minima's grid)
+    gh: int  #: its rows
+    gw: int  #: its columns
+    f: int  #: dark-grid cells per cell of the guide's grid along each axis
+    grow: np.ndarray  #: the stretch ``P = gain I + offset``: the gain per channel, repeated along a row (float32, 3 w)
+    orow: np.ndarray  #: the offset, the same
+    taps: np.ndarray  #: the blur's 7 symmetric taps (float32)
+    amount: np.float32  #: the unsharp mask's gain
+    threshold: np.float32  #: its threshold, 0..255 scale
+    graysum: np.ndarray  #: out: the guide's sums on the coarse grid (:class:`~clearwater.ops.grid_dehaze.FirstPass`)
+    bmin: np.ndarray  #: out: S's minima on the dark grid
+    gray2sum: np.ndarray  #: out: the squared guide's sums on the coarse grid
+    nbands: int  #: bands of coarse grid rows the frame is split into
 
 
 @nb.njit(parallel=True, **JIT)

@@ -76,7 +76,7 @@ def _process(frame: np.ndarray, **p: Any) -> np.ndarray:
     call, nbands, first = _fused_first_pass(frame, first_lim, p, nbands=PROCESS_BANDS, within=within)
     threads = numba.get_num_threads()
     h, w = frame.shape[:2]
-    gh = grids(h, w, p)[1]
+    gh = grids(h, w, p).gh
     edges = [(b * gh) // nbands for b in range(nbands + 1)]  # the bands' coarse rows (as the kernel splits them)
     bands = itertools.count()  # next() is atomic under the GIL: each band goes to one thread
     parts = itertools.count()
