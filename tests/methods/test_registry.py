@@ -75,3 +75,60 @@ def test_parse_overrides_rejects_malformed_pairs():
         m.parse_overrides(["nonsense"])
     with pytest.raises(ValueError, match="takes no parameters"):
         m.parse_overrides(["a=1"])
+
+
+def _scale_method(**extra):
+    """A method defined by (statistics, apply): each channel scaled by ``gain / (2 mean)``."""
+    from clearwater.methods.registry import Method
+
+    seen: dict = {}
+
+    def statistics(x, *, floor):
+        seen["statistics"] = (x.dtype, floor)
+        return {"mean": np.maximum(x.reshape(-1, 3).mean(axis=0), floor)}
+
+    def apply(x, stats, *, gain):
+        seen["apply"] = (x.dtype, gain)
+        return np.clip(x * (gain * 0.5 / stats["mean"]), 0.0, 1.0)
+
+    params = (Param("floor", 0.01, "smallest mean", low=0.0, high=1.0), Param("gain", 1.0, "gain", low=0.0, high=4.0))
+    method = Method.from_statistics(name="scale", summary="s", citation="c", params=params, family="test",
+                                    statistics=statistics, apply=apply, uses=("gain",), **extra)
+    return method, seen
+
+
+def test_from_statistics_builds_the_float_paths_from_one_definition():
+    method, seen = _scale_method()
+    frame = np.random.default_rng(3).integers(1, 256, (9, 7, 3), dtype=np.uint8)
+    p = method.defaults()
+    stats = method.estimate(frame, **p)
+    assert seen["statistics"] == (np.float32, 0.01)  # a float32 copy, and only the statistics' parameters
+    x32 = frame.astype(np.float32) / np.float32(255.0)
+    np.testing.assert_array_equal(stats["mean"], np.maximum(x32.reshape(-1, 3).mean(axis=0), 0.01))
+    out = method.render(frame, stats, **p)
+    assert seen["apply"] == (np.float32, 1.0) and out.dtype == np.uint8
+    np.testing.assert_array_equal(out, np.clip(np.rint(np.clip(x32 * (0.5 / stats["mean"]), 0, 1) * 255.0), 0, 255))
+    x = frame / 255.0
+    ref = method.reference(x, **p)
+    assert seen["statistics"][0] == np.float64 and seen["apply"] == (np.float64, 1.0)
+    np.testing.assert_array_equal(ref, np.clip(x * (0.5 / np.maximum(x.reshape(-1, 3).mean(axis=0), 0.01)), 0, 1))
+
+
+def test_from_statistics_with_tables_estimates_on_the_frame_and_looks_up():
+    from clearwater.ops.channel_lut import affine_luts, apply_channel_luts
+
+    method, seen = _scale_method(luts=lambda stats, *, gain: affine_luts(gain=gain * 100.0 / stats["mean"]))
+    frame = np.random.default_rng(4).integers(1, 256, (9, 7, 3), dtype=np.uint8)
+    p = method.resolve({"gain": 2.0})
+    stats = method.estimate(frame, **p)
+    assert seen["statistics"] == (np.uint8, 0.01)  # the uint8 frame itself
+    np.testing.assert_array_equal(stats["mean"], frame.reshape(-1, 3).mean(axis=0))
+    np.testing.assert_array_equal(method.render(frame, stats, **p), apply_channel_luts(frame, affine_luts(gain=200.0 / stats["mean"])))
+
+
+def test_from_statistics_rejects_uses_that_name_no_parameter():
+    from clearwater.methods.registry import Method
+
+    with pytest.raises(ValueError, match=r"uses names 'gian'.*parameters: gain"):
+        Method.from_statistics(name="scale", summary="s", citation="c", params=(Param("gain", 1.0, "gain"),), family="test",
+                               statistics=lambda x: {}, apply=lambda x, stats, *, gain: x, uses=("gian",))

@@ -126,6 +126,64 @@ class Method:
     process: Callable[..., np.ndarray] | None = None
     family: str = "other"
 
+    @classmethod
+    def from_statistics(
+        cls, *, name: str, summary: str, citation: str, params: tuple[Param, ...], family: str,
+        statistics: Callable[..., dict[str, np.ndarray]], apply: Callable[..., np.ndarray],
+        luts: Callable[..., np.ndarray] | None = None, uses: tuple[str, ...] = (),
+    ) -> "Method":
+        """A method defined by its global statistics and how it applies them.
+
+        ``statistics(x, **rest)``: the global statistics of an RGB image (what a stream
+        smooths), ``rest`` being the parameters not named in ``uses``;
+        ``apply(x, stats, **used)``: the method on a float RGB image in 0..1 with given
+        statistics, ``used`` the parameters named in ``uses``. The three paths follow:
+
+        - without ``luts``, ``estimate`` and ``render`` run ``statistics`` and ``apply``
+          on a float32 copy of the uint8 frame in 0..1, ``render`` rounding to uint8;
+        - with ``luts`` (a method that maps each channel on its own;
+          ``luts(stats, **used)`` gives its (3, 256) tables), ``estimate`` takes the
+          statistics of the uint8 frame itself (0..255 units) and ``render`` looks the
+          tables up (:func:`~clearwater.ops.channel_lut.apply_channel_luts`);
+        - ``reference`` is ``apply(x, statistics(x))`` on the float64 image.
+        """
+        from .._image import to_uint8
+        from ..ops.channel_lut import apply_channel_luts
+
+        names = [p.name for p in params]
+        unknown = [u for u in uses if u not in names]
+        if unknown:
+            raise ValueError(f"method {name!r}: uses names {', '.join(map(repr, unknown))}, not among its parameters: "
+                             f"{', '.join(names) or '(none)'}")
+
+        def split(values: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
+            rest = {k: v for k, v in values.items() if k not in uses}
+            return rest, {k: values[k] for k in uses}
+
+        def unit_float32(frame: np.ndarray) -> np.ndarray:
+            return frame.astype(np.float32) / np.float32(255.0)
+
+        if luts is None:
+            def estimate(frame: np.ndarray, **values: Any) -> dict[str, np.ndarray]:
+                return statistics(unit_float32(frame), **split(values)[0])
+
+            def render(frame: np.ndarray, stats: dict, **values: Any) -> np.ndarray:
+                return to_uint8(apply(unit_float32(frame), stats, **split(values)[1]))
+        else:
+            def estimate(frame: np.ndarray, **values: Any) -> dict[str, np.ndarray]:
+                return statistics(frame, **split(values)[0])
+
+            def render(frame: np.ndarray, stats: dict, **values: Any) -> np.ndarray:
+                return apply_channel_luts(frame, luts(stats, **split(values)[1]))
+
+        def reference(x: np.ndarray, **values: Any) -> np.ndarray:
+            rest, used = split(values)
+            x = np.asarray(x, dtype=np.float64)
+            return apply(x, statistics(x, **rest), **used)
+
+        return cls(name=name, summary=summary, citation=citation, params=params, render=render, estimate=estimate,
+                   reference=reference, family=family)
+
     def run(self, frame: np.ndarray, **values: Any) -> np.ndarray:
         """The fast path on one uint8 frame: ``process`` if the method has one, else
         ``render(frame, estimate(frame))``. ``values``: resolved parameters."""
