@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._image import to_uint8
 from ..ops.hsi import rescale_saturation_intensity, saturation_intensity
 from ..ops.histogram_stretch import saturation_limits, stretch_between
 from .registry import Method, Param
@@ -50,28 +49,13 @@ def icm_apply(x: np.ndarray, stats: dict) -> np.ndarray:
     return rescale_saturation_intensity(y, saturation=s2, intensity=i2, s_old=s, i_old=i)
 
 
-def _estimate(image: np.ndarray, *, clip: float) -> dict[str, np.ndarray]:
-    return icm_stats(image.astype(np.float32) / np.float32(255.0), clip=clip)
-
-
-def _render(image: np.ndarray, stats: dict, *, clip: float) -> np.ndarray:
-    return to_uint8(icm_apply(image.astype(np.float32) / np.float32(255.0), stats))
-
-
-
-def _reference(image: np.ndarray, *, clip: float) -> np.ndarray:
-    x = image.astype(np.float64)
-    return icm_apply(x, icm_stats(x, clip=clip))
-
-
-METHOD = Method(
+METHOD = Method.from_statistics(
     name="icm",
     summary="Integrated colour model: stretch R, G, B, then S and I of HSI.",
     citation="Iqbal, Abdul Salam, Osman and Talib, 'Underwater image enhancement using an integrated "
     "colour model', IAENG Int. J. Computer Science 34(2), 2007",
     params=(Param("clip", 0.0, "percent of pixels saturated at each end of every stretch (0 = extremes, as the paper)", low=0.0, high=10.0),),
-    render=_render,
-    estimate=_estimate,
-    reference=_reference,
+    statistics=icm_stats,
+    apply=icm_apply,
     family="stretching",
 )

@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._image import to_uint8
 from ..ops.histogram_stretch import saturation_limits, stretch_between
 from ..ops.lalphabeta import LMS_FLOOR, lab_ruderman_to_rgb, rgb_to_lab_ruderman
 from .registry import Method, Param
@@ -48,28 +47,13 @@ def lab_gray_world_apply(x: np.ndarray, stats: dict) -> np.ndarray:
     return np.clip(lab_ruderman_to_rgb(lab), 0.0, 1.0)
 
 
-def _estimate(image: np.ndarray, *, clip: float) -> dict[str, np.ndarray]:
-    return lab_gray_world_stats(image.astype(np.float32) / np.float32(255.0), clip=clip)
-
-
-def _render(image: np.ndarray, stats: dict, *, clip: float) -> np.ndarray:
-    return to_uint8(lab_gray_world_apply(image.astype(np.float32) / np.float32(255.0), stats))
-
-
-
-def _reference(image: np.ndarray, *, clip: float) -> np.ndarray:
-    x = image.astype(np.float64)
-    return lab_gray_world_apply(x, lab_gray_world_stats(x, clip=clip))
-
-
-METHOD = Method(
+METHOD = Method.from_statistics(
     name="lab-gray-world",
     summary="Gray world in l-alpha-beta (centre alpha and beta) with a luminance cut-and-stretch.",
     citation="Bianco, Muzzupappa, Bruno, Garcia and Neumann, 'A new color correction method for underwater "
     "imaging', ISPRS Archives XL-5/W5, 2015",
     params=(Param("clip", 1.0, "percent of luminance cut at each end before the stretch", low=0.0, high=20.0),),
-    render=_render,
-    estimate=_estimate,
-    reference=_reference,
+    statistics=lab_gray_world_stats,
+    apply=lab_gray_world_apply,
     family="colour-constancy",
 )

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..ops.channel_lut import affine_luts, apply_channel_luts
+from ..ops.channel_lut import affine_luts
 from ..ops.white_estimate import estimate_white
 from .gray_world import gray_world_gains
 from .registry import Method, Param
@@ -27,20 +27,19 @@ from .registry import Method, Param
 P_PAPER = 6.0
 
 
-def _estimate(image: np.ndarray, *, p: float, max_gain: float) -> dict[str, np.ndarray]:
+def _statistics(image: np.ndarray, *, p: float) -> dict[str, np.ndarray]:
     return {"illuminant": estimate_white(image, method="shades-of-gray", p=p)}
 
 
-def _render(image: np.ndarray, stats: dict, *, p: float, max_gain: float) -> np.ndarray:
-    return apply_channel_luts(image, affine_luts(gain=gray_world_gains(stats["illuminant"], max_gain=max_gain)))
+def _apply(x: np.ndarray, stats: dict, *, max_gain: float) -> np.ndarray:
+    return np.clip(x * gray_world_gains(stats["illuminant"], max_gain=max_gain), 0.0, 1.0)
 
 
-def _reference(image: np.ndarray, *, p: float, max_gain: float) -> np.ndarray:
-    gains = gray_world_gains(estimate_white(image, method="shades-of-gray", p=p), max_gain=max_gain)
-    return np.clip(image * gains, 0.0, 1.0)
+def _luts(stats: dict, *, max_gain: float) -> np.ndarray:
+    return affine_luts(gain=gray_world_gains(stats["illuminant"], max_gain=max_gain))
 
 
-METHOD = Method(
+METHOD = Method.from_statistics(
     name="shades-of-gray",
     summary="Shades of gray: illuminant from the Minkowski p-norm of each channel (p = 6), von Kries gains.",
     citation="Finlayson and Trezzi, 'Shades of gray and colour constancy', IS&T/SID Color Imaging Conf. 2004",
@@ -48,8 +47,9 @@ METHOD = Method(
         Param("p", P_PAPER, "Minkowski norm (1 = gray world, large = white patch)", low=1.0, high=64.0),
         Param("max_gain", 10.0, "largest per-channel gain", low=1.0, high=100.0),
     ),
-    render=_render,
-    estimate=_estimate,
-    reference=_reference,
+    statistics=_statistics,
+    apply=_apply,
+    luts=_luts,
+    uses=("max_gain",),
     family="colour-constancy",
 )

@@ -19,26 +19,24 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..ops.channel_lut import apply_channel_luts
 from ..ops.histogram_stretch import saturation_limits, stretch_between, stretch_luts
 from .registry import Method, Param
 
 
-def _estimate(image: np.ndarray, *, s1: float, s2: float) -> dict[str, np.ndarray]:
+def _statistics(image: np.ndarray, *, s1: float, s2: float) -> dict[str, np.ndarray]:
     low, high = saturation_limits(image, low_percent=s1, high_percent=s2)
     return {"low": low, "high": high}
 
 
-def _render(image: np.ndarray, stats: dict, *, s1: float, s2: float) -> np.ndarray:
-    return apply_channel_luts(image, stretch_luts(low=stats["low"], high=stats["high"]))
+def _apply(x: np.ndarray, stats: dict) -> np.ndarray:
+    return stretch_between(x, low=stats["low"], high=stats["high"])
 
 
-def _reference(image: np.ndarray, *, s1: float, s2: float) -> np.ndarray:
-    low, high = saturation_limits(image, low_percent=s1, high_percent=s2)
-    return stretch_between(image, low=low, high=high)
+def _luts(stats: dict) -> np.ndarray:
+    return stretch_luts(low=stats["low"], high=stats["high"])
 
 
-METHOD = Method(
+METHOD = Method.from_statistics(
     name="simplest-color-balance",
     summary="Simplest colour balance: stretch each channel, saturating s1 % dark and s2 % bright pixels.",
     citation="Limare, Lisani, Morel, Petro and Sbert, 'Simplest Color Balance', IPOL 1, 2011",
@@ -46,8 +44,8 @@ METHOD = Method(
         Param("s1", 1.0, "percent of pixels saturated to black, per channel", low=0.0, high=49.0),
         Param("s2", 1.0, "percent of pixels saturated to white, per channel", low=0.0, high=49.0),
     ),
-    render=_render,
-    estimate=_estimate,
-    reference=_reference,
+    statistics=_statistics,
+    apply=_apply,
+    luts=_luts,
     family="stretching",
 )

@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._image import to_uint8
 from ..ops.hsi import rescale_saturation_intensity, saturation_intensity
 from ..ops.histogram_stretch import saturation_limits, stretch_between
 from .registry import Method, Param
@@ -73,21 +72,7 @@ def ucm_apply(x: np.ndarray, stats: dict) -> np.ndarray:
     return rescale_saturation_intensity(y, saturation=s2, intensity=i2, s_old=s, i_old=i)
 
 
-def _estimate(image: np.ndarray, *, clip: float, max_gain: float) -> dict[str, np.ndarray]:
-    return ucm_stats(image.astype(np.float32) / np.float32(255.0), clip=clip, max_gain=max_gain)
-
-
-def _render(image: np.ndarray, stats: dict, *, clip: float, max_gain: float) -> np.ndarray:
-    return to_uint8(ucm_apply(image.astype(np.float32) / np.float32(255.0), stats))
-
-
-
-def _reference(image: np.ndarray, *, clip: float, max_gain: float) -> np.ndarray:
-    x = image.astype(np.float64)
-    return ucm_apply(x, ucm_stats(x, clip=clip, max_gain=max_gain))
-
-
-METHOD = Method(
+METHOD = Method.from_statistics(
     name="ucm",
     summary="Unsupervised colour correction: von Kries equalisation, directed RGB stretch, HSI S/I stretch.",
     citation="Iqbal, Odetayo, James, Salam and Talib, 'Enhancing the low quality images using unsupervised "
@@ -96,8 +81,7 @@ METHOD = Method(
         Param("clip", CLIP_PAPER, "percent of the histogram cut at each end of every stretch", low=0.0, high=10.0),
         Param("max_gain", 10.0, "largest equalisation gain", low=1.0, high=100.0),
     ),
-    render=_render,
-    estimate=_estimate,
-    reference=_reference,
+    statistics=ucm_stats,
+    apply=ucm_apply,
     family="stretching",
 )

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..ops.channel_lut import affine_luts, apply_channel_luts
+from ..ops.channel_lut import affine_luts
 from ..ops.white_estimate import estimate_white
 from .registry import Method, Param
 
@@ -37,20 +37,19 @@ def white_patch_gains(white: np.ndarray, *, max_gain: float) -> np.ndarray:
     return np.minimum(np.where(ok, 1.0 / np.where(ok, w, 1.0), 1.0), max_gain)
 
 
-def _estimate(image: np.ndarray, *, percentile: float, max_gain: float) -> dict[str, np.ndarray]:
+def _statistics(image: np.ndarray, *, percentile: float) -> dict[str, np.ndarray]:
     return {"white": white_point(image, percentile=percentile)}
 
 
-def _render(image: np.ndarray, stats: dict, *, percentile: float, max_gain: float) -> np.ndarray:
-    return apply_channel_luts(image, affine_luts(gain=white_patch_gains(stats["white"], max_gain=max_gain)))
+def _apply(x: np.ndarray, stats: dict, *, max_gain: float) -> np.ndarray:
+    return np.clip(x * white_patch_gains(stats["white"], max_gain=max_gain), 0.0, 1.0)
 
 
-def _reference(image: np.ndarray, *, percentile: float, max_gain: float) -> np.ndarray:
-    gains = white_patch_gains(white_point(image, percentile=percentile), max_gain=max_gain)
-    return np.clip(image * gains, 0.0, 1.0)
+def _luts(stats: dict, *, max_gain: float) -> np.ndarray:
+    return affine_luts(gain=white_patch_gains(stats["white"], max_gain=max_gain))
 
 
-METHOD = Method(
+METHOD = Method.from_statistics(
     name="white-patch",
     summary="White patch (max-RGB): scale each channel so its brightest value becomes white.",
     citation="Land and McCann, 'Lightness and retinex theory', JOSA 61(1), 1971",
@@ -58,8 +57,9 @@ METHOD = Method(
         Param("percentile", 100.0, "percentile taken as white (100 = the maximum, as in the paper)", low=50.0, high=100.0),
         Param("max_gain", 10.0, "largest per-channel gain", low=1.0, high=100.0),
     ),
-    render=_render,
-    estimate=_estimate,
-    reference=_reference,
+    statistics=_statistics,
+    apply=_apply,
+    luts=_luts,
+    uses=("max_gain",),
     family="colour-constancy",
 )
