@@ -22,14 +22,10 @@ import numpy as np
 
 import clearwater
 from clearwater.io.image import read_image
+from clearwater.metrics import psnr
 
 _SKIP = ("reference", "method_outputs", "gt", "GT")
 _EXT = {".jpg", ".jpeg", ".png"}
-
-
-def psnr(a: np.ndarray, b: np.ndarray) -> float:
-    mse = np.mean((a.astype(np.float64) - b.astype(np.float64)) ** 2)
-    return float("inf") if mse == 0 else 10.0 * np.log10(255.0**2 / mse)
 
 
 def sample(datasets: Path, per_folder: int) -> list[Path]:

@@ -10,15 +10,11 @@ import pytest
 
 import clearwater
 from clearwater.methods import get_method
+from clearwater.metrics import psnr
 from clearwater.stream import StreamEnhancer
 
 cw = importlib.import_module("clearwater.methods.clearwater")
 METHOD = get_method("clearwater")
-
-
-def _psnr(a: np.ndarray, b: np.ndarray) -> float:
-    mse = np.mean((a.astype(np.float64) - b.astype(np.float64)) ** 2)
-    return float("inf") if mse == 0 else 10 * np.log10(255.0**2 / mse)
 
 
 def _cast_fixture() -> np.ndarray:
@@ -157,7 +153,7 @@ def test_fast_path_matches_reference_on_synthetic_frames(fixture):
     img = fixture()
     fast = clearwater.enhance(img)
     ref = clearwater.enhance(img, reference=True)
-    assert _psnr(fast, ref) >= 40.0
+    assert psnr(fast, ref) >= 40.0
 
 
 def test_stream_enhancer_runs_with_smoothed_statistics():
@@ -192,7 +188,7 @@ def test_fast_path_reaches_40db_against_reference_on_real_images(datasets, rel):
     img = np.ascontiguousarray(cv2.imread(str(path))[:, :, ::-1])
     fast = clearwater.enhance(img)
     ref = clearwater.enhance(img, reference=True)
-    assert _psnr(fast, ref) >= 40.0
+    assert psnr(fast, ref) >= 40.0
 
 
 def test_function_defaults_agree_with_the_declared_params():

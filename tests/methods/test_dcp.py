@@ -8,12 +8,8 @@ import pytest
 import clearwater
 from clearwater.io.image import read_image
 from clearwater.methods import get_method
+from clearwater.metrics import psnr
 from clearwater.ops.dark_channel import dehaze
-
-
-def psnr(a, b):
-    mse = np.mean((a.astype(np.float64) - b.astype(np.float64)) ** 2)
-    return float("inf") if mse == 0 else 10.0 * np.log10(255.0**2 / mse)
 
 
 @pytest.mark.parametrize("folder", ["uieb_challenging60/raw", "lsui_test_sample/raw", "oceandark_lowlight/raw"])

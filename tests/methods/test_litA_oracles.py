@@ -10,6 +10,7 @@ from skimage import exposure
 
 import clearwater
 from clearwater.methods import get_method
+from clearwater.metrics import psnr
 
 
 def scene(h: int = 48, w: int = 64, seed: int = 3) -> np.ndarray:
@@ -19,11 +20,6 @@ def scene(h: int = 48, w: int = 64, seed: int = 3) -> np.ndarray:
     base = (base - base.min()) / (base.max() - base.min())
     cast = np.array([0.35, 0.8, 0.9])
     return np.clip(np.rint((0.1 + 0.8 * base) * cast * 255), 0, 255).astype(np.uint8)
-
-
-def psnr(a: np.ndarray, b: np.ndarray) -> float:
-    mse = np.mean((a.astype(np.float64) - b.astype(np.float64)) ** 2)
-    return float("inf") if mse == 0 else 10 * np.log10(255.0**2 / mse)
 
 
 # -- colour constancy ---------------------------------------------------------------

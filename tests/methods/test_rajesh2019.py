@@ -11,13 +11,9 @@ import clearwater
 from clearwater.io.image import read_image
 from clearwater.methods import get_method
 from clearwater.methods.rajesh2019 import THESIS_CLAHE_CLIP_OPENCV, grid_factor, grid_patch
+from clearwater.metrics import psnr
 
 MIN_PSNR_DB = 40.0
-
-
-def psnr(a: np.ndarray, b: np.ndarray) -> float:
-    mse = np.mean((a.astype(np.float64) - b.astype(np.float64)) ** 2)
-    return float("inf") if mse == 0 else 10.0 * np.log10(255.0**2 / mse)
 
 
 def _pick(datasets: Path, folder: str, n: int) -> list[Path]:

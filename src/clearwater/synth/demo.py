@@ -15,10 +15,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
-import numpy as np
-
 from .._image import to_uint8
 from ..io.image import write_image
+from ..metrics.full_reference import psnr
 from .render import BACKSCATTER_PHASE, LIGHTS, render_underwater
 from .scenes import builtin_scenes, scene_distance_map
 from .water import WATER_TYPES
@@ -36,20 +35,6 @@ SCENE_CAPTIONS = {
     "colour-chart": "Colour chart, 24 patches of known sRGB value (frontal, 1.2 m)",
     "tunnel": "Timbered tunnel with a muddy floor, seen along its axis (radius 1 m, 4.5 m deep)",
 }
-
-
-def psnr(image: np.ndarray, reference: np.ndarray) -> float:
-    """PSNR in dB on 8-bit RGB: ``10 log10(255^2 / MSE)`` (the project's metric when available)."""
-    try:
-        from ..metrics.full_reference import psnr as project_psnr
-    except ImportError:
-        a = to_uint8(image).astype(np.float64)
-        b = to_uint8(reference).astype(np.float64)
-        if a.shape != b.shape:
-            raise ValueError(f"image {a.shape} and reference {b.shape} differ in shape") from None
-        mse = float(np.mean((a - b) ** 2))
-        return math.inf if mse == 0 else 10.0 * math.log10(255.0**2 / mse)
-    return project_psnr(image, reference)
 
 
 @dataclass
