@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._checks import positive_int
+
 __all__ = ["REDUCTIONS", "block_pool", "grid_shape"]
 
 #: Valid ``reduce`` values of :func:`block_pool`.
@@ -49,11 +51,9 @@ def block_pool(image: np.ndarray, *, factor: int, reduce: str = "mean") -> np.nd
     a = np.asarray(image)
     if a.ndim not in (2, 3) or a.size == 0:
         raise ValueError(f"image must have shape (H, W) or (H, W, C), got {a.shape}")
-    if isinstance(factor, bool) or int(factor) != factor or factor < 1:
-        raise ValueError(f"factor must be a positive integer, got {factor!r}")
+    s = positive_int(factor, name="factor")
     if reduce not in REDUCTIONS:
         raise ValueError(f"reduce must be one of {', '.join(REDUCTIONS)}; got {reduce!r}")
-    s = int(factor)
     x = a.astype(np.float64)
     squeeze = x.ndim == 2
     if squeeze:

@@ -31,6 +31,8 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from .._checks import positive_int
+
 __all__ = ["BLUR_SCALES", "blurriness_init", "blurriness_max", "close_holes"]
 
 #: ``n`` of Peng and Cosman's Eq. 7: four Gaussian scales ``r_i = 2^i n + 1``.
@@ -47,17 +49,13 @@ def _gray(gray: np.ndarray, name: str = "gray") -> np.ndarray:
 
 
 def _patch(patch: int) -> int:
-    if isinstance(patch, bool) or int(patch) != patch or patch < 1:
-        raise ValueError(f"patch must be a positive integer (pixels), got {patch!r}")
-    return int(patch)
+    return positive_int(patch, name="patch", unit="pixels")
 
 
 def blurriness_init(gray: np.ndarray, *, scales: int = BLUR_SCALES) -> np.ndarray:
     """``P_init`` of Eq. 7: mean absolute difference to Gaussian blurs of size = sigma = 2^i n + 1."""
     g = _gray(gray)
-    if isinstance(scales, bool) or int(scales) != scales or scales < 1:
-        raise ValueError(f"scales must be a positive integer, got {scales!r}")
-    n = int(scales)
+    n = positive_int(scales, name="scales")
     acc = np.zeros_like(g)
     for i in range(1, n + 1):
         r = 2**i * n + 1

@@ -22,6 +22,7 @@ import math
 import cv2
 import numpy as np
 
+from .._checks import positive_int
 from .guided_filter import fast_guided_filter, guided_filter
 
 __all__ = ["A_MODES", "dark_channel", "atmospheric_light", "transmission", "recover", "dehaze", "luma"]
@@ -34,9 +35,7 @@ LUMA = np.array([0.299, 0.587, 0.114])
 
 
 def _check_patch(patch: int) -> int:
-    if isinstance(patch, bool) or int(patch) != patch or patch < 1:
-        raise ValueError(f"patch must be a positive integer (pixels), got {patch!r}")
-    return int(patch)
+    return positive_int(patch, name="patch", unit="pixels")
 
 
 def _rgb(image: np.ndarray, name: str = "image") -> np.ndarray:

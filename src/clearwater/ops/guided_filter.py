@@ -24,13 +24,13 @@ import math
 import cv2
 import numpy as np
 
+from .._checks import positive_int
+
 __all__ = ["box_mean", "guided_filter_coefficients", "guided_filter", "fast_guided_filter"]
 
 
 def _check_radius(radius: int) -> int:
-    if isinstance(radius, bool) or int(radius) != radius or radius < 1:
-        raise ValueError(f"radius must be a positive integer, got {radius!r}")
-    return int(radius)
+    return positive_int(radius, name="radius")
 
 
 def box_mean(x: np.ndarray, *, radius: int) -> np.ndarray:
@@ -122,8 +122,7 @@ def fast_guided_filter(
     (OpenCV ``INTER_LINEAR``) and applied to the full-resolution guide.
     ``scale=1`` is :func:`guided_filter`.
     """
-    if isinstance(scale, bool) or int(scale) != scale or scale < 1:
-        raise ValueError(f"scale must be a positive integer, got {scale!r}")
+    positive_int(scale, name="scale")
     r = _check_radius(radius)
     g, p = _pair(guide, src)
     if scale == 1:

@@ -34,6 +34,8 @@ from typing import Sequence
 import cv2
 import numpy as np
 
+from .._checks import positive_int
+
 __all__ = ["max_levels", "gaussian_pyramid", "laplacian_pyramid", "collapse_pyramid", "pyramid_fusion"]
 
 
@@ -55,9 +57,7 @@ def max_levels(shape: tuple[int, ...]) -> int:
 
 
 def _check_levels(levels: int, shape: tuple[int, ...]) -> int:
-    if isinstance(levels, bool) or int(levels) != levels or levels < 1:
-        raise ValueError(f"levels must be a positive integer, got {levels!r}")
-    return min(int(levels), max_levels(shape))
+    return min(positive_int(levels, name="levels"), max_levels(shape))
 
 
 def _expand(x: np.ndarray, like: np.ndarray) -> np.ndarray:

@@ -18,6 +18,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._checks import positive_int
+
 __all__ = ["quadtree_region"]
 
 
@@ -40,8 +42,7 @@ def quadtree_region(
         raise ValueError(f"score_map must be a non-empty (H, W) array, got shape {a.shape}")
     if statistic not in ("mean", "var"):
         raise ValueError(f"statistic must be 'mean' or 'var', got {statistic!r}")
-    if isinstance(min_side, bool) or int(min_side) != min_side or min_side < 1:
-        raise ValueError(f"min_side must be a positive integer, got {min_side!r}")
+    positive_int(min_side, name="min_side")
     top, bottom, left, right = 0, a.shape[0], 0, a.shape[1]
     while max(bottom - top, right - left) > min_side and bottom - top >= 2 and right - left >= 2:
         mr, mc = (top + bottom) // 2, (left + right) // 2

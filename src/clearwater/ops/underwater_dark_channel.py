@@ -32,6 +32,8 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from .._checks import positive_int
+
 __all__ = ["underwater_dark_channel", "underwater_transmission"]
 
 
@@ -45,9 +47,7 @@ def _rgb(image: np.ndarray) -> np.ndarray:
 
 
 def _patch(patch: int) -> int:
-    if isinstance(patch, bool) or int(patch) != patch or patch < 1:
-        raise ValueError(f"patch must be a positive integer (pixels), got {patch!r}")
-    return int(patch)
+    return positive_int(patch, name="patch", unit="pixels")
 
 
 def underwater_dark_channel(image: np.ndarray, *, patch: int = 15) -> np.ndarray:

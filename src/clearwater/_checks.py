@@ -1,0 +1,19 @@
+"""Checks of the options that operations and methods take, written once.
+
+Each returns the value in its working form when it is valid, and otherwise raises a
+ValueError whose one line names the parameter, what it must be and the value given.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+__all__ = ["positive_int"]
+
+
+def positive_int(value: Any, *, name: str, unit: str = "") -> int:
+    """``value`` as an ``int`` when it is a whole number of at least 1 (a bool is not);
+    else ValueError ``"<name> must be a positive integer (<unit>), got <value>"``."""
+    if isinstance(value, bool) or int(value) != value or value < 1:
+        raise ValueError(f"{name} must be a positive integer{f' ({unit})' if unit else ''}, got {value!r}")
+    return int(value)
