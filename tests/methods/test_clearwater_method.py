@@ -191,11 +191,15 @@ def test_fast_path_reaches_40db_against_reference_on_real_images(datasets, rel):
     assert psnr(fast, ref) >= 40.0
 
 
-def test_function_defaults_agree_with_the_declared_params():
+def test_parameter_defaults_live_only_in_the_declared_params():
+    # a second default beside the Param could drift from it; the paths take every
+    # parameter from the resolved values
     import inspect
 
     declared = METHOD.defaults()
     for fn in (cw._estimate, cw._render, cw._reference):
-        for name, p in inspect.signature(fn).parameters.items():
-            if name in declared:
-                assert p.default == declared[name], f"{fn.__name__}({name}={p.default!r}) but Param says {declared[name]!r}"
+        names = [name for name in inspect.signature(fn).parameters if name in declared]
+        assert names, fn.__name__
+        for name in names:
+            default = inspect.signature(fn).parameters[name].default
+            assert default is inspect.Parameter.empty, f"{fn.__name__}({name}={default!r}) repeats the Param default"

@@ -147,7 +147,7 @@ def _stats_from_small(small: np.ndarray, *, red: float, blue: float, low_percent
     return {"lamp_gain": gain, "compensation": comp, "low": low, "high": high}
 
 
-def _estimate(image: np.ndarray, *, red: float = 1.2, blue: float = 0.2, low_percent: float = 0.5, high_percent: float = 0.16, lamp: float = 0.25, stats_size: int = 256, **_: Any) -> dict[str, np.ndarray]:
+def _estimate(image: np.ndarray, *, red: float, blue: float, low_percent: float, high_percent: float, lamp: float, stats_size: int, **_: Any) -> dict[str, np.ndarray]:
     """Global statistics of a uint8 RGB frame (computed on a small copy)."""
     small = _small(image, stats_size).astype(np.float64) * (1.0 / 255.0)  # uint8 or float32 0..255
     return _stats_from_small(small, red=red, blue=blue, low_percent=low_percent, high_percent=high_percent, lamp=lamp)
@@ -180,7 +180,7 @@ def _tone(y: np.ndarray, midtone: float, contrast: float) -> np.ndarray:
     return y + y * (1.0 - y) * (midtone + contrast * (2.0 * y - 1.0))
 
 
-def _render(image: np.ndarray, stats: dict, *, midtone: float = -0.075, contrast: float = 0.1, saturation: float = 0.71, mix: float = 0.1, **_: Any) -> np.ndarray:
+def _render(image: np.ndarray, stats: dict, *, midtone: float, contrast: float, saturation: float, mix: float, **_: Any) -> np.ndarray:
     """Fast path: one fused pass over the uint8 frame with the given statistics."""
     s = _checked_stats(stats)
     src = np.ascontiguousarray(image)
@@ -219,7 +219,7 @@ def _render_bands(src: np.ndarray, out: np.ndarray, gain: np.ndarray, use_gain: 
         job.result()
 
 
-def _reference(image: np.ndarray, *, red: float = 1.2, blue: float = 0.2, low_percent: float = 0.5, high_percent: float = 0.16, midtone: float = -0.075, contrast: float = 0.1, saturation: float = 0.71, mix: float = 0.1, lamp: float = 0.25, stats_size: int = 256) -> np.ndarray:
+def _reference(image: np.ndarray, *, red: float, blue: float, low_percent: float, high_percent: float, midtone: float, contrast: float, saturation: float, mix: float, lamp: float, stats_size: int) -> np.ndarray:
     """The same computation, plainly, in float64 on a 0..1 RGB image."""
     x = np.asarray(image, dtype=np.float64)
     s = _stats_from_small(_small(x, stats_size), red=red, blue=blue, low_percent=low_percent, high_percent=high_percent, lamp=lamp, plain=True)
