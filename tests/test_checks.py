@@ -23,3 +23,18 @@ def test_positive_int_names_the_parameter_and_the_value(value):
 def test_positive_int_says_the_unit_when_given():
     with pytest.raises(ValueError, match=r"^patch must be a positive integer \(pixels\), got 0$"):
         positive_int(0, name="patch", unit="pixels")
+
+
+def test_one_of_returns_a_valid_choice():
+    from clearwater._checks import one_of
+
+    assert one_of("min", ("mean", "min"), name="reduce") == "min"
+    assert one_of("cat02", {"cat02": 1, "hpe": 2}, name="cat") == "cat02"
+
+
+@pytest.mark.parametrize("value", ["median", "", None, 3])
+def test_one_of_lists_the_valid_choices_and_the_value(value):
+    from clearwater._checks import one_of
+
+    with pytest.raises(ValueError, match=rf"^reduce must be one of mean, min, max; got {value!r}$"):
+        one_of(value, ("mean", "min", "max"), name="reduce")

@@ -6,9 +6,9 @@ ValueError whose one line names the parameter, what it must be and the value giv
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Collection
 
-__all__ = ["positive_int"]
+__all__ = ["one_of", "positive_int"]
 
 
 def positive_int(value: Any, *, name: str, unit: str = "") -> int:
@@ -17,3 +17,11 @@ def positive_int(value: Any, *, name: str, unit: str = "") -> int:
     if isinstance(value, bool) or int(value) != value or value < 1:
         raise ValueError(f"{name} must be a positive integer{f' ({unit})' if unit else ''}, got {value!r}")
     return int(value)
+
+
+def one_of(value: Any, choices: Collection[str], *, name: str) -> Any:
+    """``value`` when it is one of ``choices`` (a mapping's keys count); else ValueError
+    ``"<name> must be one of <choices>; got <value>"``."""
+    if value not in choices:
+        raise ValueError(f"{name} must be one of {', '.join(choices)}; got {value!r}")
+    return value

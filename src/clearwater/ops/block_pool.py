@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._checks import positive_int
+from .._checks import one_of, positive_int
 
 __all__ = ["REDUCTIONS", "block_pool", "grid_shape"]
 
@@ -52,8 +52,7 @@ def block_pool(image: np.ndarray, *, factor: int, reduce: str = "mean") -> np.nd
     if a.ndim not in (2, 3) or a.size == 0:
         raise ValueError(f"image must have shape (H, W) or (H, W, C), got {a.shape}")
     s = positive_int(factor, name="factor")
-    if reduce not in REDUCTIONS:
-        raise ValueError(f"reduce must be one of {', '.join(REDUCTIONS)}; got {reduce!r}")
+    one_of(reduce, REDUCTIONS, name="reduce")
     x = a.astype(np.float64)
     squeeze = x.ndim == 2
     if squeeze:

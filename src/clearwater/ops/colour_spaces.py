@@ -38,6 +38,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._checks import one_of
+
 __all__ = [
     "MATRIX_SRGB_TO_XYZ",
     "MATRIX_XYZ_TO_SRGB",
@@ -140,9 +142,7 @@ _SRGB_LINEAR_KNEE = 0.0031308
 
 def lms_matrix(name: str) -> np.ndarray:
     """The XYZ -> LMS matrix called ``name`` (a copy); ValueError lists the valid names."""
-    if name not in LMS_MATRICES:
-        raise ValueError(f"cat must be one of {', '.join(LMS_MATRICES)}; got {name!r}")
-    return LMS_MATRICES[name].copy()
+    return LMS_MATRICES[one_of(name, LMS_MATRICES, name="cat")].copy()
 
 
 def _as3(x: np.ndarray, name: str) -> np.ndarray:

@@ -22,7 +22,7 @@ import math
 import cv2
 import numpy as np
 
-from .._checks import positive_int
+from .._checks import one_of, positive_int
 from .guided_filter import fast_guided_filter, guided_filter
 
 __all__ = ["A_MODES", "dark_channel", "atmospheric_light", "transmission", "recover", "dehaze", "luma"]
@@ -94,8 +94,7 @@ def atmospheric_light(
         raise ValueError(f"dark must have the image's shape {a.shape[:2]}, got {d.shape}")
     if not (0.0 < float(top_fraction) <= 1.0):
         raise ValueError(f"top_fraction must lie in (0, 1], got {top_fraction!r}")
-    if mode not in A_MODES:
-        raise ValueError(f"mode must be one of {', '.join(A_MODES)}; got {mode!r}")
+    one_of(mode, A_MODES, name="mode")
     flat = d.reshape(-1)
     n = max(1, int(flat.size * float(top_fraction)))
     idx = np.argpartition(flat, flat.size - n)[flat.size - n :]

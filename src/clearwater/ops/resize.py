@@ -5,6 +5,8 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from .._checks import one_of
+
 __all__ = ["INTERPOLATIONS", "resize"]
 
 #: Interpolation names -> OpenCV flags. ``area`` is the right choice for shrinking.
@@ -31,8 +33,7 @@ def resize(
     a = np.asarray(image)
     if a.ndim not in (2, 3) or a.size == 0:
         raise ValueError(f"image must have shape (H, W) or (H, W, C), got {a.shape}")
-    if interpolation not in INTERPOLATIONS:
-        raise ValueError(f"interpolation must be one of {', '.join(INTERPOLATIONS)}; got {interpolation!r}")
+    one_of(interpolation, INTERPOLATIONS, name="interpolation")
     if size is not None and scale is not None:
         raise ValueError(f"give size or scale, not both (size={size!r}, scale={scale!r})")
     h, w = a.shape[:2]

@@ -24,6 +24,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._checks import one_of
+
 __all__ = ["WHITE_METHODS", "estimate_white"]
 
 #: The valid names for ``estimate_white(method=...)``.
@@ -74,8 +76,7 @@ def estimate_white(
     >>> estimate_white(img, method="gray-world")
     array([0.625, 0.25 , 0.25 ])
     """
-    if method not in WHITE_METHODS:
-        raise ValueError(f"method must be one of {', '.join(WHITE_METHODS)}; got {method!r}")
+    one_of(method, WHITE_METHODS, name="method")
     arr = np.asarray(image)
     if arr.ndim < 2 or arr.size == 0:
         raise ValueError(f"image must have shape (H, W, C) or (N, C) and not be empty; got {arr.shape}")
