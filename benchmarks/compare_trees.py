@@ -9,8 +9,10 @@ commands are ``clearwater speed --format json`` for each method and, unless
 importing each tree's library). One untimed round first compiles each tree's numba
 kernels into its own cache.
 
-Prints per figure the median over the rounds for each tree and the ratio new / old
-(below 1: the new tree is faster).
+Prints per figure the median over the rounds for each tree, the ratio of the medians
+new / old (below 1: the new tree is faster) and the range of the per-round ratios
+(each round's new figure over its old one, measured a few seconds apart): a range
+that straddles 1 is a difference within the machine's noise.
 
 Usage:  .venv/bin/python benchmarks/compare_trees.py --old OLD/src --new src
         [--rounds 5] [--threads 2] [--methods rajesh2019,dcp,clearwater] [--size 1920x1080]
@@ -29,7 +31,9 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 
 #: The figures of bench_pipeline.py's JSON that the comparison reports (all in ms).
-PIPELINE_KEYS = ("ms_600x400", "ms_1080p", "stream_ms_1080p", "ms_4k", "in_flight_ms_per_frame_1080p", "alternated_ms_1080p")
+PIPELINE_KEYS = (
+    "ms_600x400", "ms_1080p", "stream_ms_1080p", "ms_4k", "in_flight_ms_per_frame_1080p", "alternated_ms_1080p",
+)
 
 
 def run_json(src: Path, argv: list[str]) -> dict:
@@ -49,8 +53,8 @@ def commands(args: argparse.Namespace) -> dict[str, list[str]]:
     """Figure name -> argv (after the interpreter)."""
     out = {}
     for m in args.methods.split(","):
-        out[f"speed {m} {args.size}"] = ["-m", "clearwater", "speed", "--method", m, "--size", args.size,
-                                         "--frames", str(args.frames), "--threads", str(args.threads), "--format", "json"]
+        out[f"speed {m} {args.size}"] = ["-m", "clearwater", "speed", "--method", m, "--size", args.size, "--frames",
+                                         str(args.frames), "--threads", str(args.threads), "--format", "json"]
     if not args.no_pipeline:
         out["bench_pipeline"] = [str(HERE / "bench_pipeline.py"), "--threads", str(args.threads),
                                  "--frames", str(args.pipeline_frames), "--json"]
@@ -93,10 +97,11 @@ def main() -> int:
         print(f"round {r + 1}/{args.rounds} done", file=sys.stderr, flush=True)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"{args.rounds} rounds alternated, {args.threads} thread(s), load average {load:.1f}; medians in ms")
-    print(f"{'figure':<44} {'old':>9} {'new':>9} {'new/old':>8}")
+    print(f"{'figure':<44} {'old':>9} {'new':>9} {'new/old':>8}  per-round new/old")
     for key, v in figures.items():
         old, new = statistics.median(v["old"]), statistics.median(v["new"])
-        print(f"{key:<44} {old:>9.2f} {new:>9.2f} {new / old:>8.3f}")
+        rounds = sorted(n / o for o, n in zip(v["old"], v["new"]))
+        print(f"{key:<44} {old:>9.2f} {new:>9.2f} {new / old:>8.3f}  {rounds[0]:.3f}-{rounds[-1]:.3f}")
     return 0
 
 

@@ -12,7 +12,10 @@ import numpy as np
 
 from ._jit import JIT_FAST, LB, LG, LR
 
-__all__ = ["add_luma_squares", "add_pooled", "block_min_sums", "grid_means", "pool_2x2", "pool_3x3", "pool_block_row", "pool_columns", "pool_plane", "sharpen_and_pool"]
+__all__ = [
+    "add_luma_squares", "add_pooled", "block_min_sums", "grid_means", "pool_2x2", "pool_3x3", "pool_block_row",
+    "pool_columns", "pool_plane", "sharpen_and_pool",
+]
 
 
 @nb.njit(inline="always", **JIT_FAST)

@@ -30,7 +30,7 @@ class RecoverRows(NamedTuple):
     gw: int  #: the grid's columns
     mean_a: np.ndarray  #: the guided filter's mean coefficients on the grid rows read, flat float32
     mean_b: np.ndarray
-    ry0: np.ndarray  #: per row: the grid rows around it (uint64, from the first grid row passed) and the weight of the second
+    ry0: np.ndarray  #: per row: the grid rows around it (uint64, from the first row passed), the second's weight
     ry1: np.ndarray
     rwy: np.ndarray
     cx0: np.ndarray  #: the same per column (:func:`grid_axis`)

@@ -8,7 +8,10 @@ import numpy as np
 
 from ._jit import JIT_FAST
 
-__all__ = ["CURVE_DEGREE", "ENCODE_DEGREE", "ENCODE_SPLIT", "ENCODE_STEPS", "curve_polynomials", "decode_srgb", "encode_lut", "encode_srgb"]
+__all__ = [
+    "CURVE_DEGREE", "ENCODE_DEGREE", "ENCODE_SPLIT", "ENCODE_STEPS", "curve_polynomials", "decode_srgb", "encode_lut",
+    "encode_srgb",
+]
 
 #: Entries of the sRGB-encoding table over linear light (1/65535 steps: at most
 #: 0.05 of an 8-bit level, at the steepest part of the curve near black).

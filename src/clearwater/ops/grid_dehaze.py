@@ -46,7 +46,8 @@ from .dark_channel import atmospheric_light, dark_channel
 from .guided_filter import _window_counts
 
 __all__ = [
-    "CITATION", "MEAN_GRID", "MIN_LIGHT", "SPLIT_RADII", "Dehazing", "FirstPass", "Grids", "dark_grid_factor", "dehaze_after_first_pass",
+    "CITATION", "MEAN_GRID", "MIN_LIGHT", "SPLIT_RADII", "Dehazing", "FirstPass", "Grids", "dark_grid_factor",
+    "dehaze_after_first_pass",
     "dehaze_rows", "dehaze_setup", "dehazed_grid", "fast_dehaze", "first_pass_buffers", "frame_blocks",
     "grid_atmospheric_light", "grid_estimate", "grid_factor", "grid_geometry", "grid_guided_coefficients", "grid_light",
     "grid_patch", "grids", "part_reads", "pool_first_pass",
@@ -258,7 +259,8 @@ def first_pass_buffers(frame: np.ndarray, p: dict) -> tuple[np.ndarray, ...]:
 SPLIT_RADII = 8
 
 
-def dehaze_after_first_pass(frame: np.ndarray, first: FirstPass, stats: dict, p: dict, matrix: np.ndarray | None) -> np.ndarray:
+def dehaze_after_first_pass(frame: np.ndarray, first: FirstPass, stats: dict, p: dict,
+                            matrix: np.ndarray | None) -> np.ndarray:
     """From the first pass's outputs (:func:`pool_first_pass`): the grid transmission, the
     grid guided filter, and the final pass (recovery, colour), written over S when S is
     the pass's own (one frame-sized stream less: 1080p, 2 threads, 2-3 % faster).
@@ -308,7 +310,8 @@ def dehaze_setup(frame: np.ndarray, first: FirstPass, stats: dict, p: dict, matr
     mat = None if matrix is None else matrix.astype(np.float32).reshape(-1)
     return Dehazing(
         out,
-        functools.partial(_part_coefficients, _PartInputs((h, w), smin.reshape(ghd, gwd, 3), graysum, gray2sum, atm, p, s, kd, f, r)),
+        functools.partial(_part_coefficients,
+                          _PartInputs((h, w), smin.reshape(ghd, gwd, 3), graysum, gray2sum, atm, p, s, kd, f, r)),
         functools.partial(_final_rows, _FinalInputs(dst, out, atm, p, s, mat)),
         [(0, h)] if gh < SPLIT_RADII * r else [(0, h // 2), (h // 2, h)],
     )
@@ -392,7 +395,8 @@ def _final_rows(inputs: _FinalInputs, coef: tuple[np.ndarray, np.ndarray, int], 
     lo, hi = int(ry0[y0]), int(ry1[y1 - 1]) + 1  # the coefficient rows these rows read
     rows = _grid_recover.RecoverRows(
         src=S[y0:y1].reshape(-1), out=out[y0:y1].reshape(-1), h=y1 - y0, w=w, gw=gw,
-        mean_a=np.ascontiguousarray(a[lo - c0 : hi - c0]).reshape(-1), mean_b=np.ascontiguousarray(b[lo - c0 : hi - c0]).reshape(-1),
+        mean_a=np.ascontiguousarray(a[lo - c0 : hi - c0]).reshape(-1),
+        mean_b=np.ascontiguousarray(b[lo - c0 : hi - c0]).reshape(-1),
         ry0=ry0[y0:y1] - np.uint64(lo), ry1=ry1[y0:y1] - np.uint64(lo), rwy=rwy[y0:y1], cx0=cx0, cx1=cx1, cwx=cwx,
         atm=atm.astype(np.float32), t0=np.float32(p["t0"]),
     )
@@ -417,7 +421,8 @@ def grid_atmospheric_light(x: np.ndarray, p: dict) -> np.ndarray:
     return atmospheric_light(block_pool(x, factor=s, reduce="mean"), dark, top_fraction=p["top_fraction"], mode="mean")
 
 
-def grid_light(shape: tuple[int, ...], p: dict, blocks: dict[str, Any], pmin: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def grid_light(shape: tuple[int, ...], p: dict, blocks: dict[str, Any],
+               pmin: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``(A, eroded)``: A of the frame ``P = gain I + offset`` (per channel, 0..255 scale;
     ``blocks["gain"]``, ``blocks["offset"]``) from ``pmin``, P's block minima on the dark
     grid ((ghd, gwd, 3) uint8), and the block means of the frame I
@@ -492,8 +497,8 @@ def pool_first_pass(src: np.ndarray, p: dict, *, blur: np.ndarray | None = None,
     # a separate output: writing S over the blur it reads made the pass 3.5x slower
     dst = np.empty(src.shape, np.uint8) if sharpen else src
     _grid_pooling.sharpen_and_pool(
-        src.reshape(-1), (blur if sharpen else src).reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd, f, np.float32(amount),
-        np.float32(threshold), sharpen, graysum, smin, gray2sum,
+        src.reshape(-1), (blur if sharpen else src).reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd, f,
+        np.float32(amount), np.float32(threshold), sharpen, graysum, smin, gray2sum,
     )
     return FirstPass(dst, graysum, gray2sum, smin, sharpen)  # (without sharpening S is src)
 

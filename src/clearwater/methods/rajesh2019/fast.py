@@ -180,9 +180,11 @@ def _estimate_grids(frame: np.ndarray, p: dict, lim: dict[str, Any], *, want_whi
     return stats
 
 
-def _fast_dehaze(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool, sharpen: bool, matrix: np.ndarray | None) -> np.ndarray:
+def _fast_dehaze(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool, sharpen: bool,
+                 matrix: np.ndarray | None) -> np.ndarray:
     """Fast path from the frame to the recovered (and colour-corrected) uint8 image."""
-    return dehaze_after_first_pass(frame, _first_pass(frame, stats, p, stretch=stretch, sharpen=sharpen), stats, p, matrix)
+    first = _first_pass(frame, stats, p, stretch=stretch, sharpen=sharpen)
+    return dehaze_after_first_pass(frame, first, stats, p, matrix)
 
 
 def _chain_first_pass(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool, sharpen: bool) -> FirstPass:
@@ -193,7 +195,8 @@ def _chain_first_pass(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool,
     if not sharpen:
         return pool_first_pass(src, p)
     g = _gaussian_taps(float(p["sigma"]))
-    blur = cv2.sepFilter2D(src, -1, g, g, dst=_buffer("rgb_b", frame.shape, np.uint8), borderType=cv2.BORDER_REFLECT_101)
+    blur = cv2.sepFilter2D(src, -1, g, g, dst=_buffer("rgb_b", frame.shape, np.uint8),
+                           borderType=cv2.BORDER_REFLECT_101)
     return pool_first_pass(src, p, blur=blur, amount=p["amount"], threshold=p["threshold"])
 
 
