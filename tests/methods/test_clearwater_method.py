@@ -10,15 +10,11 @@ import pytest
 
 import clearwater
 from clearwater.methods import get_method
+from clearwater.metrics import psnr
 from clearwater.stream import StreamEnhancer
 
 cw = importlib.import_module("clearwater.methods.clearwater")
 METHOD = get_method("clearwater")
-
-
-def _psnr(a: np.ndarray, b: np.ndarray) -> float:
-    mse = np.mean((a.astype(np.float64) - b.astype(np.float64)) ** 2)
-    return float("inf") if mse == 0 else 10 * np.log10(255.0**2 / mse)
 
 
 def _cast_fixture() -> np.ndarray:
@@ -157,7 +153,7 @@ def test_fast_path_matches_reference_on_synthetic_frames(fixture):
     img = fixture()
     fast = clearwater.enhance(img)
     ref = clearwater.enhance(img, reference=True)
-    assert _psnr(fast, ref) >= 40.0
+    assert psnr(fast, ref) >= 40.0
 
 
 def test_stream_enhancer_runs_with_smoothed_statistics():
@@ -192,14 +188,18 @@ def test_fast_path_reaches_40db_against_reference_on_real_images(datasets, rel):
     img = np.ascontiguousarray(cv2.imread(str(path))[:, :, ::-1])
     fast = clearwater.enhance(img)
     ref = clearwater.enhance(img, reference=True)
-    assert _psnr(fast, ref) >= 40.0
+    assert psnr(fast, ref) >= 40.0
 
 
-def test_function_defaults_agree_with_the_declared_params():
+def test_parameter_defaults_live_only_in_the_declared_params():
+    # a second default beside the Param could drift from it; the paths take every
+    # parameter from the resolved values
     import inspect
 
     declared = METHOD.defaults()
     for fn in (cw._estimate, cw._render, cw._reference):
-        for name, p in inspect.signature(fn).parameters.items():
-            if name in declared:
-                assert p.default == declared[name], f"{fn.__name__}({name}={p.default!r}) but Param says {declared[name]!r}"
+        names = [name for name in inspect.signature(fn).parameters if name in declared]
+        assert names, fn.__name__
+        for name in names:
+            default = inspect.signature(fn).parameters[name].default
+            assert default is inspect.Parameter.empty, f"{fn.__name__}({name}={default!r}) repeats the Param default"
