@@ -27,7 +27,7 @@ test: $(STAMP)
 # Retrain the learned method's built-in weights (seeded; PyTorch comes with the test extra).
 DATASETS ?= ../shared/datasets
 train: $(STAMP)
-	$(BIN)/clearwater train $(DATASETS)/uieb_train $(DATASETS)/lsui_train --seed 0 --epochs 36 --renders 1.6 \
+	$(BIN)/clearwater train $(DATASETS)/uieb_train $(DATASETS)/lsui_train --seed 0 --epochs 30 --renders 1.6 \
 		-o src/clearwater/nn/clearwater_net.npz --manifest src/clearwater/nn/clearwater_net.json
 
 bench: $(STAMP)

@@ -55,9 +55,9 @@ def test_compiled_convolutions_match_the_float64_forward_pass():
 
 def test_decode_gives_monotone_curves_from_0_to_1_and_bounded_gains():
     rng = np.random.default_rng(6)
-    glob, local = forward(random_weights(1), rng.uniform(0, 1, (64, 64, 3)).astype(np.float32),
-                          rng.uniform(0, 1, 21).astype(np.float32))
-    t = decode(glob * 50, local * 50)  # large outputs: the limits must hold
+    feats = features(rng.uniform(0, 1, (64, 64, 3)).astype(np.float32))
+    glob, local = forward(random_weights(1), rng.uniform(0, 1, (64, 64, 3)).astype(np.float32), feats)
+    t = decode(glob * 50, local * 50, feats)  # large outputs: the limits must hold
     assert t["curves"].shape == (3, CURVE_DEGREE + 1)
     assert np.all(np.diff(t["curves"], axis=1) >= 0)
     np.testing.assert_array_equal(t["curves"][:, 0], 0.0)
@@ -65,15 +65,22 @@ def test_decode_gives_monotone_curves_from_0_to_1_and_bounded_gains():
     assert t["log_gain"].shape == (GRID, GRID, 3) and np.abs(t["log_gain"]).max() <= 3.0
 
 
-def test_zero_heads_decode_to_the_identity_transform():
+def test_zero_heads_decode_to_the_per_channel_stretch_of_the_1st_to_99th_percentile():
+    from clearwater.ops.adaptive_transform import adaptive_transform
+
     weights = dict(random_weights(2))
     for k in ("global_out.weight", "global_out.bias", "local_out.weight", "local_out.bias"):
         weights[k] = np.zeros_like(weights[k])
-    thumb = np.random.default_rng(7).uniform(0, 1, (64, 64, 3)).astype(np.float32)
-    t = decode(*forward(weights, thumb, features(thumb)))
-    np.testing.assert_allclose(t["matrix"], np.eye(3))
+    rng = np.random.default_rng(7)
+    thumb = (rng.uniform(0, 1, (64, 64, 3)) * np.array([0.3, 0.8, 0.6]) + np.array([0.05, 0.1, 0.2])).astype(np.float32)
+    feats = features(thumb)
+    t = decode(*forward(weights, thumb, feats), feats)
+    low = np.quantile(thumb.reshape(-1, 3).astype(np.float64), 0.01, axis=0)
+    high = np.quantile(thumb.reshape(-1, 3).astype(np.float64), 0.99, axis=0)
     np.testing.assert_allclose(t["curves"], np.tile(np.arange(6) / 5, (3, 1)), atol=1e-12)
     np.testing.assert_allclose(t["log_gain"], 0.0)
+    expected = np.clip((thumb - low) / (high - low), 0, 1)
+    np.testing.assert_allclose(adaptive_transform(thumb, **t), expected, atol=1e-5)
 
 
 def test_numpy_forward_and_transform_match_the_torch_training_model():
@@ -90,8 +97,8 @@ def test_numpy_forward_and_transform_match_the_torch_training_model():
     with torch.no_grad():
         tg, tl = model(torch.from_numpy(thumb).permute(2, 0, 1)[None], torch.from_numpy(feats)[None])
         image = torch.from_numpy(frame.astype(np.float32) / 255.0).permute(2, 0, 1)[None]
-        torch_out = apply_transform(image, tg, tl)[0].permute(1, 2, 0).numpy()
+        torch_out = apply_transform(image, tg, tl, torch.from_numpy(feats)[None])[0].permute(1, 2, 0).numpy()
     np.testing.assert_allclose(tg[0].numpy(), glob, atol=1e-4)
     np.testing.assert_allclose(tl[0].numpy(), local, atol=1e-4)
-    ours = adaptive_transform(frame / 255.0, **decode(glob, local))
+    ours = adaptive_transform(frame / 255.0, **decode(glob, local, feats))
     np.testing.assert_allclose(torch_out, ours, atol=1e-4)

@@ -88,7 +88,7 @@ def evidence(feats: np.ndarray) -> float:
 def _predict(thumb: np.ndarray, model: str, *, fast: bool) -> dict[str, np.ndarray]:
     weights, _ = load_weights(model or None)
     feats = features(thumb)
-    transform = decode(*forward(weights, thumb, feats, fast=fast))
+    transform = decode(*forward(weights, thumb, feats, fast=fast), feats)
     w = evidence(feats)
     if w < 1.0:  # blend towards the identity: every term is linear in the parameters
         identity = _identity_transform()

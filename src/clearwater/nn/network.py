@@ -11,7 +11,8 @@ full-resolution pass):
 * four 3x3 convolutions of stride 2 with ReLU (``CHANNELS``): 64 -> 32 -> 16 -> 8 -> 4 px;
 * global branch: the mean of the last feature map and the statistics, through one
   hidden layer of ``HIDDEN`` ReLU units, to a 3x3 colour matrix (identity plus the
-  output), an offset and ``CURVE_DEGREE`` logits per channel for the tone curves;
+  output), an offset and ``CURVE_DEGREE`` logits per channel for the tone curves, the
+  colour part correcting a per-channel stretch of the thumbnail (:func:`decode`);
 * local branch: the 8x8 feature map with the hidden units added to every cell, through
   a 1x1 convolution to a per-channel log gain and a veil on a ``GRID x GRID`` grid.
 
@@ -43,6 +44,8 @@ __all__ = [
     "features",
     "forward",
     "decode",
+    "stretch_limits",
+    "MIN_SPAN",
 ]
 
 #: Side of the square thumbnail the network sees (px).
@@ -59,6 +62,8 @@ CURVE_DEGREE = 5
 QUANTILES = (0.01, 0.1, 0.5, 0.9, 0.99)
 #: Per channel: mean, standard deviation and the quantiles.
 N_FEATURES = 3 * (2 + len(QUANTILES))
+#: Narrowest span of a channel's stretch (0..1 scale): a channel is amplified at most 20 times.
+MIN_SPAN = 0.05
 #: Largest |log gain| of the gain field (a gain of e^3, about 20).
 MAX_LOG_GAIN = 3.0
 #: Global outputs: 9 matrix terms, 3 offsets, the curve logits.
@@ -199,18 +204,31 @@ def _softmax(z: np.ndarray) -> np.ndarray:
     return e / e.sum(axis=-1, keepdims=True)
 
 
-def decode(glob: np.ndarray, local: np.ndarray) -> dict[str, np.ndarray]:
-    """The transform from the raw outputs (float64 arrays).
+def stretch_limits(feats: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per-channel ``low`` (1st percentile) and ``span`` (to the 99th, at least ``MIN_SPAN``) from the statistics."""
+    low = feats[6:9].astype(np.float64)
+    return low, np.maximum(feats[18:21].astype(np.float64) - low, MIN_SPAN)
 
-    ``matrix`` (3, 3) = identity + output; ``offset`` (3,); ``curves`` (3, CURVE_DEGREE + 1)
+
+def decode(glob: np.ndarray, local: np.ndarray, feats: np.ndarray) -> dict[str, np.ndarray]:
+    """The transform from the raw outputs (float64 arrays) and the thumbnail's statistics.
+
+    The colour part is a correction of the per-channel stretch of the thumbnail's 1st
+    to 99th percentile (Limare et al., "Simplest Color Balance", IPOL 2011): with
+    ``P`` the network's matrix (identity + output) and ``q`` its offset,
+    ``u = P (v - low) / span + q``, folded into ``matrix = P diag(1 / span)`` and
+    ``offset = q - matrix low``. A network that outputs zeros is that colour balance.
+
+    ``matrix`` (3, 3); ``offset`` (3,); ``curves`` (3, CURVE_DEGREE + 1)
     the Bernstein coefficients of each channel's tone curve,
     ``y(u) = sum_k curves[c, k] C(n, k) u^k (1 - u)^(n - k)``: they rise from 0 to 1
     (cumulated softmax), so the curve is monotone with ``y(0) = 0`` and ``y(1) = 1``
     (a property of Bernstein polynomials with increasing coefficients);
     ``log_gain`` and ``veil`` (GRID, GRID, 3), the log gain clipped to +-MAX_LOG_GAIN.
     """
-    matrix = np.eye(3) + glob[:9].reshape(3, 3)
-    offset = glob[9:12]
+    low, span = stretch_limits(feats)
+    matrix = (np.eye(3) + glob[:9].reshape(3, 3)) / span[None, :]
+    offset = glob[9:12] - matrix @ low
     steps = _softmax(glob[12:].reshape(3, CURVE_DEGREE))
     curves = np.concatenate([np.zeros((3, 1)), np.cumsum(steps, axis=1)], axis=1)
     curves[:, -1] = 1.0

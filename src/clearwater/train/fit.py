@@ -88,7 +88,7 @@ def evaluate(model: Predictor, ex: Examples, batch_size: int = 64) -> dict[str, 
             sl = slice(start, start + batch_size)
             thumbs, feats, image = _inputs(ex.raw[sl])
             glob, local = model(thumbs, feats)
-            out = apply_transform(image, glob, local).permute(0, 2, 3, 1).numpy()
+            out = apply_transform(image, glob, local, feats).permute(0, 2, 3, 1).numpy()
             out8 = np.clip(np.rint(out * 255.0), 0, 255)
             mse = ((out8 - ex.reference[sl].astype(np.float64)) ** 2).mean(axis=(1, 2, 3))
             for kind, m in zip(ex.kind[sl], mse):
@@ -137,7 +137,7 @@ def fit(
             thumbs, feats, image = _inputs(raw)
             target = torch.from_numpy(ref.astype(np.float32) / 255.0).permute(0, 3, 1, 2)
             glob, local = model(thumbs, feats)
-            loss = _loss(apply_transform(image, glob, local), target)
+            loss = _loss(apply_transform(image, glob, local, feats), target)
             opt.zero_grad()
             loss.backward()
             opt.step()

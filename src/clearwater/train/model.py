@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from ..nn.network import LOG_EPS, N_INPUT, CHANNELS, CURVE_DEGREE, HIDDEN, MAX_LOG_GAIN, N_FEATURES, N_GLOBAL, N_LOCAL, WEIGHT_SHAPES
+from ..nn.network import LOG_EPS, MIN_SPAN, N_INPUT, CHANNELS, CURVE_DEGREE, HIDDEN, MAX_LOG_GAIN, N_FEATURES, N_GLOBAL, N_LOCAL, WEIGHT_SHAPES
 from ._torch import torch
 
 nn = torch.nn
@@ -51,10 +51,12 @@ class Predictor(nn.Module):
         return glob, self.local_out(local_in)
 
 
-def _decode(glob: torch.Tensor, local: torch.Tensor):
+def _decode(glob: torch.Tensor, local: torch.Tensor, feats: torch.Tensor):
     b = glob.shape[0]
-    matrix = torch.eye(3, dtype=glob.dtype)[None] + glob[:, :9].reshape(b, 3, 3)
-    offset = glob[:, 9:12]
+    low = feats[:, 6:9].to(glob.dtype)
+    span = torch.clamp(feats[:, 18:21].to(glob.dtype) - low, min=MIN_SPAN)
+    matrix = (torch.eye(3, dtype=glob.dtype)[None] + glob[:, :9].reshape(b, 3, 3)) / span[:, None, :]
+    offset = glob[:, 9:12] - torch.einsum("bij,bj->bi", matrix, low)
     steps = torch.softmax(glob[:, 12:].reshape(b, 3, CURVE_DEGREE), dim=2)
     curves = torch.cat([torch.zeros(b, 3, 1, dtype=glob.dtype), torch.cumsum(steps, dim=2)], dim=2)
     log_gain = torch.clamp(local[..., :3], -MAX_LOG_GAIN, MAX_LOG_GAIN).permute(0, 3, 1, 2)
@@ -62,9 +64,9 @@ def _decode(glob: torch.Tensor, local: torch.Tensor):
     return matrix, offset, curves, log_gain, veil
 
 
-def apply_transform(image: torch.Tensor, glob: torch.Tensor, local: torch.Tensor) -> torch.Tensor:
-    """The adaptive transform of ``image`` ``(B, 3, H, W)`` in 0..1 given the raw outputs."""
-    matrix, offset, curves, log_gain, veil = _decode(glob, local)
+def apply_transform(image: torch.Tensor, glob: torch.Tensor, local: torch.Tensor, feats: torch.Tensor) -> torch.Tensor:
+    """The adaptive transform of ``image`` ``(B, 3, H, W)`` in 0..1 given the raw outputs and the statistics."""
+    matrix, offset, curves, log_gain, veil = _decode(glob, local, feats)
     size = image.shape[2:]
     gain = F.interpolate(torch.exp(log_gain), size=size, mode="bilinear", align_corners=False)
     v = (image - F.interpolate(veil, size=size, mode="bilinear", align_corners=False)) * gain
