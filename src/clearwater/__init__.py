@@ -7,6 +7,10 @@
 """
 
 from . import _threads  # noqa: F401  (first: sets numba's and OpenMP's environment before numba loads)
+from . import _jit
+
+_jit.configure_cache()  # numba's cache folder, chosen before any kernel compiles
+
 from .api import DEFAULT_METHOD, enhance, methods
 from .io import ImageMeta, ImageReadError, ImageWriteError, read_image, read_image_with_meta, write_image
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import typer
 
-from . import bag, bench, demo, enhance, metrics, methods, speed, synth, train, video
+from . import bag, bench, demo, enhance, metrics, methods, speed, synth, train, video, warmup
 
 app = typer.Typer(
     name="clearwater",
@@ -35,10 +35,13 @@ def _root(
     """Underwater robot image enhancement: enhance, measure, compare, stream."""
 
 
-for _module in (enhance, methods, speed, demo, metrics, bench, synth, video, bag, train):
+for _module in (enhance, methods, speed, demo, metrics, bench, synth, video, bag, train, warmup):
     _module.register(app)
 
 
 def main() -> None:
     """Console-script entry point."""
+    from .._jit import announce_compiles
+
+    announce_compiles()  # a line on stderr when kernels compile (a first run, or after an upgrade)
     app()

@@ -25,6 +25,8 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
+from .._jit import compiling
+
 __all__ = ["Param", "Method", "close_matches"]
 
 
@@ -132,9 +134,10 @@ class Method:
     def run(self, frame: np.ndarray, **values: Any) -> np.ndarray:
         """The fast path on one uint8 frame: ``process`` if the method has one, else
         ``render(frame, estimate(frame))``. ``values``: resolved parameters."""
-        if self.process is not None:
-            return self.process(frame, **values)
-        return self.render(frame, self.estimate(frame, **values), **values)
+        with compiling(self.name):  # names the method if its kernels compile now
+            if self.process is not None:
+                return self.process(frame, **values)
+            return self.render(frame, self.estimate(frame, **values), **values)
 
     def defaults(self) -> dict[str, Any]:
         return {p.name: p.default for p in self.params}

@@ -24,6 +24,7 @@ import cv2
 import numpy as np
 
 from .._image import check_image
+from .._jit import compiling
 from ..api import DEFAULT_METHOD
 from ..methods import get_method
 
@@ -134,11 +135,12 @@ class StreamEnhancer:
         if frame.dtype != np.uint8:
             raise ValueError(f"frame must be uint8 RGB, got {frame.dtype}")
         frame = np.ascontiguousarray(frame)
-        stats = self.method.estimate(frame, **self.params)
-        if self.smoothing and stats:
-            stats = self._smooth(frame, stats, timestamp)
-        self.frames += 1
-        return self.method.render(frame, stats, **self.params)
+        with compiling(self.method.name):  # names the method if its kernels compile now
+            stats = self.method.estimate(frame, **self.params)
+            if self.smoothing and stats:
+                stats = self._smooth(frame, stats, timestamp)
+            self.frames += 1
+            return self.method.render(frame, stats, **self.params)
 
     def _smooth(self, frame: np.ndarray, stats: dict, timestamp: float | None) -> dict:
         cut = False
