@@ -19,7 +19,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "src" / "clearwater"
 #: report where clearwater came from, whether its folder could be written, and what
 #: numba compiled or loaded from its cache for clearwater's kernels.
 PROBE = r"""
-import json, sys
+import json, sys, tempfile
 from pathlib import Path
 import numpy as np
 import clearwater
@@ -28,7 +28,7 @@ from clearwater.stream import StreamEnhancer
 method = sys.argv[1]
 pkg = Path(clearwater.__file__).parent
 try:
-    (pkg / "probe-write").write_text("x")
+    tempfile.TemporaryFile(dir=pkg).close()  # (removed at once: nothing is left behind)
     writable = True
 except OSError:
     writable = False
