@@ -1,6 +1,6 @@
 # Two commands do all the set-up: `make demo` and `make test`.
-# Each creates .venv in the repository root when missing and installs clearwater
-# editable with what it needs.
+# Each creates .venv in the repository root when missing, installs clearwater
+# editable with what it needs, and compiles the demo's numba kernels once.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
@@ -14,6 +14,8 @@ $(BIN)/python:
 $(STAMP): $(BIN)/python pyproject.toml
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[test]'
+	@# compile the demo's kernels once, at install, into numba's cache (later runs load them)
+	$(BIN)/clearwater warmup --method rajesh2019 --method rajesh2019-clahe --method clearwater
 	touch $(STAMP)
 
 venv: $(STAMP)

@@ -151,6 +151,9 @@ def main(args: Sequence[str] | None = None) -> None:
     keep_large_buffers()  # this process is the node's own: reuse frame buffers
     rclpy.init(args=args)
     node = _make_node(rclpy)
+    from clearwater._jit import announce_compiles
+
+    announce_compiles(node.get_logger().info)  # a first run compiles (see `clearwater warmup`); say so
     try:
         rclpy.spin(node)
     except KeyboardInterrupt:

@@ -361,6 +361,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     keep_large_buffers()  # this process is the node's own: reuse frame buffers (see _malloc)
     rospy.init_node("clearwater", argv=argv)
+    from .._jit import announce_compiles
+
+    announce_compiles(lambda line: rospy.loginfo("clearwater: %s", line))  # a first run compiles; say so
     try:
         node = Ros1Node(rospy)
     except (ValueError, ImportError) as exc:  # a bad parameter, or a method that cannot load
