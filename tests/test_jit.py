@@ -94,16 +94,24 @@ def read_only_install(tmp_path):
 def test_read_only_install_compiles_into_the_user_cache_folder(read_only_install, tmp_path):
     site, prefix = read_only_install
     xdg = tmp_path / "xdg"
-    out = _probe("clearwater", _env(PYTHONPATH=str(site), XDG_CACHE_HOME=str(xdg)), prefix)
-    assert Path(out["file"]).resolve().is_relative_to(site.resolve()), out["file"]
-    assert out["writable"] is False, "the copy of the package should not be writable in this test"
+    env = _env(PYTHONPATH=str(site), XDG_CACHE_HOME=str(xdg))
+    import cv2
+    import numpy as np
+
+    cv2.imwrite(str(tmp_path / "one.png"), np.random.default_rng(0).integers(0, 256, (48, 64, 3), dtype=np.uint8))
+    first = subprocess.run([*prefix, sys.executable, "-m", "clearwater", "enhance", str(tmp_path / "one.png"), "-o",
+                            str(tmp_path / "out")], env=env, capture_output=True, text=True, timeout=600)
+    assert first.returncode == 0, first.stderr
+    assert "compiling clearwater kernels (first run only" in first.stderr
+    assert (tmp_path / "out" / "one.png").is_file()
     cache = xdg / "clearwater" / "numba"
-    assert Path(out["numba_cache_dir"]) == cache
-    assert out["compiled"] > 0
     assert list(cache.rglob("*.nbi")) and list(cache.rglob("*.nbc")), f"no numba cache files under {cache}"
-    # a second process on the same read-only installation compiles nothing
-    again = _probe("clearwater", _env(PYTHONPATH=str(site), XDG_CACHE_HOME=str(xdg)), prefix)
-    assert again["compiled"] == 0 and again["cache_hits"] > 0, again
+    # a second process on the same read-only installation loads them and compiles nothing
+    again = _probe("clearwater", env, prefix)
+    assert Path(again["file"]).resolve().is_relative_to(site.resolve()), again["file"]
+    assert again["writable"] is False, "the copy of the package should not be writable in this test"
+    assert Path(again["numba_cache_dir"]) == cache
+    assert again["compiled"] == 0 and again["cache_misses"] == 0 and again["cache_hits"] > 0, again
 
 
 def test_a_numba_cache_dir_set_by_the_user_is_kept(read_only_install, tmp_path):
