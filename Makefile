@@ -35,10 +35,11 @@ train: $(STAMP)
 bench: $(STAMP)
 	for f in benchmarks/bench_*.py; do echo "== $$f"; $(BIN)/python $$f || exit 1; done
 
-# A wheel of clearwater in dist/ (built offline with the environment's setuptools).
+# A wheel of clearwater in dist/, built with the environment's setuptools (no download when it has one).
 DIST ?= dist
 dist: $(STAMP)
 	rm -rf $(DIST)/clearwater-*.whl build
+	$(BIN)/python -c 'import setuptools' 2>/dev/null || $(BIN)/python -m pip install --quiet 'setuptools>=77'
 	$(BIN)/python -m pip wheel --quiet --no-deps --no-build-isolation --wheel-dir $(DIST) .
 
 clean:
