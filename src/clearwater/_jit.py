@@ -119,10 +119,11 @@ def _install_listener() -> None:
                 return
             with _lock:
                 _counts["compiles"] += 1
-                label, first = _label, _label not in _announced
-                _announced.add(label)
-                write = _write
-            if first and write is not None:
+                label, write = _label, _write
+                first = write is not None and label not in _announced
+                if first:
+                    _announced.add(label)
+            if first:
                 write(f"compiling {label} kernels (first run only; cached for the next run)...")
 
         def on_end(self, ev) -> None:
