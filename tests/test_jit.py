@@ -149,7 +149,7 @@ def test_warmup_fills_the_cache_so_that_the_next_process_compiles_nothing(tmp_pa
     again = subprocess.run([sys.executable, "-m", "clearwater", "warmup", "--method", "clearwater"], env=env,
                            capture_output=True, text=True, timeout=600)
     assert again.returncode == 0, again.stderr
-    assert "clearwater: all kernels from the cache" in again.stdout
+    assert "clearwater: nothing to compile" in again.stdout
     assert "compiling" not in again.stderr
 
 

@@ -36,6 +36,6 @@ def register(app: typer.Typer) -> None:
         except ValueError as exc:  # an unknown name: the message lists close matches
             raise fail(f"--method: {exc}") from None
         for r in results:
-            what = f"compiled {r.compiled} kernel signatures" if r.compiled else "all kernels from the cache"
+            what = f"compiled {r.compiled} kernel signatures" if r.compiled else "nothing to compile (its kernels, if any, came from the cache)"
             typer.echo(f"{r.method}: {what} in {r.seconds:.1f} s")
         typer.echo(f"kernel cache: {cache_dir()}")
