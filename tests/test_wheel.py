@@ -57,8 +57,6 @@ def test_every_declared_package_data_pattern_has_a_file_in_the_wheel(wheel):
     names = zipfile.ZipFile(wheel).namelist()
     for pattern in declared:
         in_tree = list(PACKAGE.glob(pattern))
-        if pattern.startswith("nn/") and not in_tree:
-            continue  # the learned method's weights are written by `make train`
         assert in_tree, f"pyproject declares package data {pattern!r}, but src/clearwater has no such file"
         assert any(Path(n).match(f"clearwater/{pattern}") for n in names), f"{pattern!r} is not in {wheel.name}"
 
