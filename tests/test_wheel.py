@@ -102,6 +102,10 @@ def test_installed_wheel_runs_enhance_demo_and_bag(installed, tmp_path, camera_b
     cv2.imwrite(str(tmp_path / "one.png"), frame)
     _run(installed, "enhance", str(tmp_path / "one.png"), "-o", str(tmp_path / "out"), cwd=tmp_path)
     assert (tmp_path / "out" / "one.png").is_file()
+    # the learned method reads its weights, package data, from the installed wheel
+    _run(installed, "enhance", str(tmp_path / "one.png"), "-o", str(tmp_path / "net"), "--method", "clearwater-net",
+         cwd=tmp_path)
+    assert (tmp_path / "net" / "one.png").is_file()
 
     _run(installed, "demo", "-o", str(tmp_path / "demo"), "--size", "64x48", "--method", "gray-world", cwd=tmp_path)
     page = (tmp_path / "demo" / "index.html").read_text()
