@@ -49,7 +49,7 @@ def _can_write(folder: Path) -> bool:
 
 def _package_writable() -> bool:
     """Whether every folder of the package that holds kernels can keep numba's cache."""
-    folders = [_PACKAGE] + sorted(p for p in _PACKAGE.iterdir() if (p / "__init__.py").is_file())
+    folders = sorted(p.parent for p in _PACKAGE.rglob("__init__.py") if "__pycache__" not in p.parts)
     return all(_can_write(f / "__pycache__") for f in folders)
 
 
