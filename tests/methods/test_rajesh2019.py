@@ -11,13 +11,9 @@ import clearwater
 from clearwater.io.image import read_image
 from clearwater.methods import get_method
 from clearwater.methods.rajesh2019 import THESIS_CLAHE_CLIP_OPENCV, grid_factor, grid_patch
+from clearwater.metrics import psnr
 
 MIN_PSNR_DB = 40.0
-
-
-def psnr(a: np.ndarray, b: np.ndarray) -> float:
-    mse = np.mean((a.astype(np.float64) - b.astype(np.float64)) ** 2)
-    return float("inf") if mse == 0 else 10.0 * np.log10(255.0**2 / mse)
 
 
 def _pick(datasets: Path, folder: str, n: int) -> list[Path]:
@@ -205,14 +201,14 @@ def test_grid_guided_coefficients_match_the_guided_filter_op():
     # than 0.04 of an 8-bit level)
     import cv2
 
-    from clearwater.methods.rajesh2019 import _grid_guided_coefficients
+    from clearwater.ops.grid_dehaze import grid_guided_coefficients
     from clearwater.ops.guided_filter import guided_filter_coefficients
 
     rng = np.random.default_rng(5)
     for shape, radius in (((270, 480), 15), ((37, 53), 4), ((5, 3), 9)):
         g = cv2.GaussianBlur(rng.random(shape).astype(np.float32), (0, 0), 2.0)
         t = cv2.GaussianBlur(rng.random(shape).astype(np.float32), (0, 0), 3.0)
-        a, b = _grid_guided_coefficients(g, t, radius, 1e-4)
+        a, b = grid_guided_coefficients(g, t, radius, 1e-4)
         a64, b64 = guided_filter_coefficients(g.astype(np.float64), t.astype(np.float64), radius=radius, eps=1e-4)
         np.testing.assert_allclose(a, a64, atol=1e-4)
         np.testing.assert_allclose(b, b64, atol=1e-4)
@@ -277,7 +273,7 @@ def test_dehazing_in_two_parts_equals_one_part(monkeypatch, threads):
     # erosion and the box filters read: the parts give the whole grid's values
     from clearwater._threads import get_threads, set_threads
     from clearwater._timing import synthetic_frame
-    from clearwater.methods import rajesh2019 as R
+    from clearwater.ops import grid_dehaze as R
 
     m = get_method("rajesh2019")
     p = m.defaults()
@@ -307,7 +303,7 @@ def test_process_raises_from_either_thread_without_hanging(monkeypatch, where):
 
     from clearwater._threads import get_threads, set_threads
     from clearwater._timing import synthetic_frame
-    from clearwater.methods import rajesh2019 as R
+    from clearwater.methods.rajesh2019 import fast, schedule
 
     m = get_method("rajesh2019")
     p = m.defaults()
@@ -319,15 +315,15 @@ def test_process_raises_from_either_thread_without_hanging(monkeypatch, where):
         if where == "estimate":
             def broken(*args, **kwargs):
                 raise RuntimeError("injected")
-            monkeypatch.setattr(R, "_estimate_grids", broken)
+            monkeypatch.setattr(schedule, "_estimate_grids", broken)
         else:
-            kernel = R._fused.stretch_sharpen_pool
+            kernel = fast.kernels.stretch_sharpen_pool
 
             def broken(*args):
                 if args[-3] == 5:  # band 5, on whichever thread takes it
                     raise RuntimeError("injected")
                 return kernel(*args)
-            monkeypatch.setattr(R._fused, "stretch_sharpen_pool", broken)
+            monkeypatch.setattr(fast.kernels, "stretch_sharpen_pool", broken)
         result: list = []
 
         def run() -> None:

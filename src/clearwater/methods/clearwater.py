@@ -35,7 +35,7 @@ pass (see /work/shared/PERFORMANCE.md for why this is fast):
 Global statistics (``estimate``, computed on a copy block-averaged by a power of
 two so that its long side is at most ``stats_size``): ``lamp_gain`` (a 9x16 gain grid), ``compensation`` (the two gains of
 step 2), ``low`` and ``high`` (step 3). ``render`` applies them with the fused numba
-kernel :func:`clearwater.ops._clearwater_kernels.render_kernel`; ``reference`` is the
+kernel :func:`clearwater.ops._global_colour_pass.render_kernel`; ``reference`` is the
 same computation written plainly in float64.
 
 Parameters were chosen on ``lsui_test_sample`` only (a coordinate search on mean PSNR
@@ -52,7 +52,10 @@ import numba
 import numpy as np
 
 from .._threads import helper_pool
-from ..ops._clearwater_kernels import channel_means, compensated_planes, halve_u8_to_f32, render_kernel
+from ..ops._channel_means import channel_means
+from ..ops._compensated_planes import compensated_planes
+from ..ops._global_colour_pass import render_kernel
+from ..ops._halve import halve_u8_to_f32
 from ..ops.channel_compensation import compensate_channels, compensation_gains
 from ..ops.histogram_stretch import saturation_limits
 from ..ops.lamp_compensation import GRID_COLS, GRID_ROWS, gain_grid, illumination_grid, nonuniformity_weight, upsample_grid
@@ -125,7 +128,8 @@ def _stats_from_small(small: np.ndarray, *, red: float, blue: float, low_percent
 
     The fast path (``plain=False``, the estimate of a C-contiguous frame) takes the
     channel means and the compensated channels from compiled kernels that give numpy's
-    values to the bit (:mod:`clearwater.ops._clearwater_kernels`); ``plain`` (the
+    values to the bit (:mod:`clearwater.ops._channel_means`,
+    :mod:`clearwater.ops._compensated_planes`); ``plain`` (the
     reference) uses numpy and the operations themselves.
     """
     if low_percent + high_percent >= 100.0:
@@ -144,7 +148,7 @@ def _stats_from_small(small: np.ndarray, *, red: float, blue: float, low_percent
     return {"lamp_gain": gain, "compensation": comp, "low": low, "high": high}
 
 
-def _estimate(image: np.ndarray, *, red: float = 1.2, blue: float = 0.2, low_percent: float = 0.5, high_percent: float = 0.16, lamp: float = 0.25, stats_size: int = 256, **_: Any) -> dict[str, np.ndarray]:
+def _estimate(image: np.ndarray, *, red: float, blue: float, low_percent: float, high_percent: float, lamp: float, stats_size: int, **_: Any) -> dict[str, np.ndarray]:
     """Global statistics of a uint8 RGB frame (computed on a small copy)."""
     small = _small(image, stats_size).astype(np.float64) * (1.0 / 255.0)  # uint8 or float32 0..255
     return _stats_from_small(small, red=red, blue=blue, low_percent=low_percent, high_percent=high_percent, lamp=lamp)
@@ -179,7 +183,7 @@ def _tone(y: np.ndarray, midtone: float, contrast: float) -> np.ndarray:
     return y + y * (1.0 - y) * (midtone + contrast * (2.0 * y - 1.0))
 
 
-def _render(image: np.ndarray, stats: dict, *, midtone: float = -0.075, contrast: float = 0.1, saturation: float = 0.71, mix: float = 0.1, **_: Any) -> np.ndarray:
+def _render(image: np.ndarray, stats: dict, *, midtone: float, contrast: float, saturation: float, mix: float, **_: Any) -> np.ndarray:
     """Fast path: one fused pass over the uint8 frame with the given statistics."""
     s = _checked_stats(stats)
     src = np.ascontiguousarray(image)
@@ -218,7 +222,7 @@ def _render_bands(src: np.ndarray, out: np.ndarray, gain: np.ndarray, use_gain: 
         job.result()
 
 
-def _reference(image: np.ndarray, *, red: float = 1.2, blue: float = 0.2, low_percent: float = 0.5, high_percent: float = 0.16, midtone: float = -0.075, contrast: float = 0.1, saturation: float = 0.71, mix: float = 0.1, lamp: float = 0.25, stats_size: int = 256) -> np.ndarray:
+def _reference(image: np.ndarray, *, red: float, blue: float, low_percent: float, high_percent: float, midtone: float, contrast: float, saturation: float, mix: float, lamp: float, stats_size: int) -> np.ndarray:
     """The same computation, plainly, in float64 on a 0..1 RGB image."""
     x = np.asarray(image, dtype=np.float64)
     s = _stats_from_small(_small(x, stats_size), red=red, blue=blue, low_percent=low_percent, high_percent=high_percent, lamp=lamp, plain=True)
