@@ -1,12 +1,12 @@
 # Two commands do all the set-up: `make demo` and `make test`.
-# Each creates .venv in the repository root when missing and installs clearwater
-# editable with what it needs.
+# Each creates .venv in the repository root when missing, installs clearwater
+# editable with what it needs, and compiles the demo's numba kernels once.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test venv bench clean train
+.PHONY: demo test venv bench clean train dist
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -14,6 +14,8 @@ $(BIN)/python:
 $(STAMP): $(BIN)/python pyproject.toml
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[test]'
+	@# compile the demo's kernels once, at install, into numba's cache (later runs load them)
+	$(BIN)/clearwater warmup --method rajesh2019 --method rajesh2019-clahe --method clearwater
 	touch $(STAMP)
 
 venv: $(STAMP)
@@ -33,5 +35,12 @@ train: $(STAMP)
 bench: $(STAMP)
 	for f in benchmarks/bench_*.py; do echo "== $$f"; $(BIN)/python $$f || exit 1; done
 
+# A wheel of clearwater in dist/, built with the environment's setuptools (no download when it has one).
+DIST ?= dist
+dist: $(STAMP)
+	rm -rf $(DIST)/clearwater-*.whl build
+	$(BIN)/python -c 'import setuptools' 2>/dev/null || $(BIN)/python -m pip install --quiet 'setuptools>=77'
+	$(BIN)/python -m pip wheel --quiet --no-deps --no-build-isolation --wheel-dir $(DIST) .
+
 clean:
-	rm -rf $(VENV) demo-output .pytest_cache
+	rm -rf $(VENV) demo-output .pytest_cache dist build
