@@ -9,7 +9,7 @@ folder, the mean PSNR (RGB, 0..255) and mean SSIM (scikit-image
 ``structural_similarity``, ``channel_axis=2``, ``data_range=255``) of every method
 against it, ranked.
 
-Targets (issue #4): ``fusion2012``, ``retinex-fu2014`` and ``udcp`` reach at least
+Targets: ``fusion2012``, ``retinex-fu2014`` and ``udcp`` reach at least
 25 dB against their own folder, and each is closer to its folder than any other
 registered method. The script exits 1 when a target is missed.
 

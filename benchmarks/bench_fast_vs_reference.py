@@ -1,6 +1,6 @@
 """PSNR of the fast path against the float64 reference path, on real images.
 
-Issue #2 asks for at least 40 dB on the real images of ../shared/datasets. The tests
+The fast path must reach 40 dB PSNR against the reference on real images. The tests
 hold a fixed selection to it; this script checks wider: the first ``--per-folder``
 images of every image folder of the datasets (sorted names; ground-truth and
 method-output folders skipped), for each method, and prints the lowest, the mean and

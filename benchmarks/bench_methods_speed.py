@@ -1,4 +1,4 @@
-"""Speed of every registered method at 1280x720 (issue #4: the literature methods well under a second each).
+"""Speed of every registered method at 1280x720 (target: the literature methods well under a second each).
 
 Usage: ``.venv/bin/python benchmarks/bench_methods_speed.py [--methods a,b,...] [--size 1280x720] [--repeat 3] [IMAGE]``
 

@@ -1,4 +1,4 @@
-"""Speed of the metrics on one 1920x1080 frame (issue #3): prints ms, median of several runs.
+"""Speed of the metrics on one 1920x1080 frame: prints ms, median of several runs.
 
 Targets on the project machine (2 shared vCPU): UIQM ``funiegan`` + UCIQE ``matlab``
 <= 150 ms; the ``matlab`` variants (with MATLAB bicubic resize where the size asks for

@@ -1,6 +1,6 @@
 """Speed and memory of the thesis pipeline against a careful OpenCV + numpy DCP.
 
-Targets (issue #2, on the 2-core machine, 2 threads):
+Targets (on a 2-core machine, 2 threads):
   rajesh2019 1920x1080 <= 15 ms median; 3840x2160 <= 50 ms; >= 20x faster than the
   baseline DCP below at 1080p, timed in the same run; peak memory added per 4K frame
   <= 150 MiB (measured as the peak-RSS growth of a fresh subprocess).

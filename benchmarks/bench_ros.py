@@ -1,4 +1,4 @@
-"""Speed of the ROS 1 node and of `clearwater bag` (issue #7). Prints figures; asserts nothing.
+"""Speed of the ROS 1 node and of `clearwater bag`. Prints figures; asserts nothing.
 
 1. Round trip at 1920x1080 bgr8 over loopback: this process publishes a frame on
    ``/bench/image_raw`` and waits for it on ``/bench/image_enhanced``, one frame at a

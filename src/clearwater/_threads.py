@@ -15,10 +15,9 @@ __all__ = ["set_threads", "get_threads", "helper_pool", "prefer_passive_omp_wait
 def prefer_passive_omp_wait() -> None:
     """Let idle OpenMP workers sleep instead of spinning, unless the user chose otherwise.
 
-    Spinning workers lose their time slice to everything else on a shared 2-core
-    machine: measured there under load, rajesh2019 at 1080p with 2 threads took 157 ms
-    per frame with spinning workers and 60 ms with passive ones (1 thread: 73 ms).
-    OpenMP reads ``OMP_WAIT_POLICY`` once, when numba first starts its threading layer,
+    Spinning workers take the cores the other threads and processes need on a small,
+    shared machine (on two cores under load they made rajesh2019 at 1080p about 2.5
+    times slower). OpenMP reads ``OMP_WAIT_POLICY`` once, when numba first starts its threading layer,
     so this runs at import, before any parallel kernel or ``numba.set_num_threads``.
     """
     os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
@@ -30,9 +29,8 @@ def prefer_wide_vectors() -> None:
 
     LLVM tunes Intel's AVX-512 server cores (Skylake-SP to Emerald Rapids) to prefer
     256-bit vectors (its ``prefer-256-bit`` feature), which halves the lanes of the
-    fused per-pixel kernels. Measured on the 2-core Emerald Rapids machine, rajesh2019 at
-    1080p with 2 threads, three alternated rounds of 30 frames: median 21.2-21.4 ->
-    18.0-19.3 ms, CPU 33.1-33.5 -> 27.4-29.5 ms. numba reads the variable once, when it
+    fused per-pixel kernels (with 512 bits rajesh2019 takes about a sixth less time a
+    frame). numba reads the variable once, when it
     is first imported; the feature string is the host's, so the code still runs only
     where it was compiled (numba's cache is keyed on it).
     """

@@ -11,7 +11,7 @@ from .methods import get_method, method_names
 
 __all__ = ["enhance", "methods", "DEFAULT_METHOD"]
 
-#: The method used when none is named (clearwater's own, issue #4).
+#: The method used when none is named (clearwater's own).
 DEFAULT_METHOD = "clearwater"
 
 

@@ -1,4 +1,4 @@
-"""The image contract for every literature method of part A (issue #4).
+"""The image contract for the literature methods of colour constancy, histograms, Retinex and two priors.
 
 Each method: shape and dtype preserved, deterministic, finite and in range on the
 synthetic edge cases, statistics that the stream layer can smooth, and the fast path
@@ -191,7 +191,7 @@ def test_litA_stream_smooths_statistics_between_frames(name):
 
 
 #: Per-channel means (0..255) of each method on ``fixture_32x24``, recorded after the
-#: outputs were inspected by eye on real images (see docs/methods-literature-a.md).
+#: outputs were inspected by eye on real images.
 REGRESSION_MEANS = {
     "gray-world": (92.507, 107.764, 107.694),
     "white-patch": (60.497, 147.797, 150.904),

@@ -1,4 +1,4 @@
-"""The image contract for the literature methods of part B (issue #4): fusion2012,
+"""The image contract for the literature methods of fusion, Retinex and dehazing: fusion2012,
 fusion2018, retinex-fu2014, udcp, ibla.
 
 Each method: registered with a citation, shape and dtype preserved, deterministic,

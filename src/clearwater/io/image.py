@@ -60,8 +60,8 @@ __all__ = [
     "write_image",
 ]
 
-#: Largest image read by default: 100 megapixels (issue #2, item 7). Checked from the
-#: file header, before decoding.
+#: Largest image read by default: 100 megapixels, so a hostile header cannot exhaust
+#: memory. Checked from the file header, before decoding.
 DEFAULT_MAX_PIXELS = 100_000_000
 
 #: File suffixes (lower case) and the format each one names.

@@ -14,10 +14,10 @@ from .registry import Method, Param, close_matches
 __all__ = ["Method", "Param", "get_method", "method_names", "all_methods"]
 
 _MODULES: dict[str, str] = {
-    # clearwater's own default (issue #4)
+    # clearwater's own methods
     "clearwater": "clearwater.methods.clearwater",
     "clearwater-net": "clearwater.methods.clearwater_net",
-    # the thesis (Rajesh 2019) and its parts (issue #2)
+    # the thesis (Rajesh 2019) and its parts
     "rajesh2019": "clearwater.methods.rajesh2019",
     "rajesh2019-clahe": "clearwater.methods.rajesh2019",
     "colour-correction": "clearwater.methods.rajesh2019",

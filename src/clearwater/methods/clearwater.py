@@ -1,8 +1,8 @@
-"""``clearwater``: the project's own default method (issue #4).
+"""``clearwater``: the project's own default method.
 
 A short chain of global operations, each from the literature, whose statistics are
 estimated on a small copy of the frame and applied at full resolution in one fused
-pass (see /work/shared/PERFORMANCE.md for why this is fast):
+pass (the frame is read once for the statistics and once by the pass that writes the result):
 
 1. **Lamp compensation** (:mod:`clearwater.ops.lamp_compensation`). On scenes lit
    unevenly by the robot's own lamps, divide out part of a smoothed illumination
@@ -68,7 +68,7 @@ MIN_SPAN = 0.05
 STAT_KEYS = {"lamp_gain": (GRID_ROWS, GRID_COLS), "compensation": (2,), "low": (3,), "high": (3,)}
 
 #: Fewest pixels worth a band of their own when ``render`` splits a frame over threads
-#: (a hand-off costs tens of microseconds; 2**18 pixels take about 0.5 ms).
+#: (smaller bands cost more in hand-offs between threads than they save).
 BAND_PIXELS = 2**18
 
 PARAMS = (
@@ -92,8 +92,8 @@ def _small(image: np.ndarray, stats_size: int) -> np.ndarray:
     Done as ``log2 f`` halvings, each an exact 2x2 mean (OpenCV's bilinear resize at
     scale 1/2 averages each 2x2 block; an odd last row or column is dropped first).
     In float64 this equals an ``f x f`` area average exactly; on uint8 each halving
-    rounds once, in the first halving (the rest run in float32), at a third of the cost of
-    ``cv2.resize(..., INTER_AREA)`` (1.5 ms against 3.8 ms of CPU for 1080p). The second
+    rounds once, in the first halving (the rest run in float32), and costs less than
+    ``cv2.resize(..., INTER_AREA)``. The second
     halving of an RGB uint8 frame reads the rounded uint8 half directly (one compiled
     pass, the same float32 values as converting it first and halving with OpenCV).
     """

@@ -1,6 +1,6 @@
 """Every metric of one image in one flat dict: what ``clearwater metrics`` and the benchmark write.
 
-The keys are exactly those of the jsonl format of issue #3 (less ``image``, which the
+The keys are exactly those of ``clearwater metrics``'s jsonl lines (less ``image``, which the
 caller adds): ``uiqm, uicm, uism, uiconm, uiqm_variant, uciqe, sigma_c, con_l, mu_s,
 uciqe_variant, psnr, ssim, ciede2000, notes``. A value that is not a finite number is
 ``None`` and ``notes`` says why; the full-reference values are ``None`` without a

@@ -9,7 +9,7 @@ minimum, so the minimum over a block followed by an erosion over ``k`` blocks is
 dark channel over a ``k s`` square aligned to the blocks. Averaging instead lifts the
 dark channel wherever a block mixes dark and bright pixels (the fast guided filter of
 K. He and J. Sun, "Fast guided filter", arXiv:1505.00996, 2015, subsamples its inputs;
-PERFORMANCE.md measured that mean-pooling the dark channel cost about 16 dB of fidelity).
+mean-pooling the dark channel put the fast path about 16 dB further from the reference).
 """
 
 from __future__ import annotations

@@ -4,7 +4,7 @@
 
 is linear in ``I``: ``out = M I`` with ``M = s * Id + (1 - s) * 1 w^T``. ``s = 1`` is the
 identity, ``s = 0`` gives grey (luma kept), ``s > 1`` saturates. As a matrix it folds
-into the fused final pass (PERFORMANCE.md, "folding"). This is the linear
+into the fused final pass with the other colour matrices. This is the linear
 saturation control of Haeberli and Voorhies, "Image processing by interpolation
 and extrapolation", IRIS Universe 28, 1994.
 """

@@ -4,9 +4,8 @@ A node or a bag run allocates several frame-sized buffers per frame (decoded RGB
 method's output, the encoded message, its serialisation: 6 MB each at 1080p). glibc
 serves blocks that large with ``mmap`` and gives them back on ``free``, so every frame
 page-faults its buffers in again. Raising the mmap threshold to its maximum and the
-trim threshold well above it keeps them in the heap for reuse. Measured on the shared
-2-core machine, 1080p bgr8 decode + identity + encode + ``tobytes``: minimum 10.6 ms
--> 2.4 ms, median 19-25 ms -> 6-11 ms (benchmarks/bench_ros.py prints the node figures).
+trim threshold well above it keeps them in the heap for reuse, which makes a 1080p
+frame's decode, copy and encode several times faster (``benchmarks/bench_ros.py``).
 
 Only for processes that are clearwater's own (the node entry points, ``clearwater
 bag``); the library never changes allocator settings on import.

@@ -41,9 +41,8 @@ def _signature(frame: np.ndarray) -> np.ndarray:
     """Normalised 16-bin per-channel histogram of a 64x36 thumbnail.
 
     The thumbnail is an area average of a strided subsample (every ``step``-th pixel,
-    ``step`` leaving at least twice the thumbnail's size): 0.2 ms at 1080p against
-    3.3 ms for an area average of the whole frame, which every frame of a stream paid.
-    On a real 1080p frame the two signatures differ by 0.015, against a cut threshold
+    ``step`` leaving at least twice the thumbnail's size), a small fraction of the cost
+    of an area average of the whole frame, which every frame of a stream pays. On a real 1080p frame the two signatures differ by 0.015, against a cut threshold
     of 0.2.
     """
     step = max(1, min(frame.shape[0] // (2 * _THUMB[1]), frame.shape[1] // (2 * _THUMB[0])))
@@ -78,7 +77,7 @@ class StreamEnhancer:
         Frame rate assumed when :meth:`process` gets no timestamps.
     scene_cut : float
         Histogram distance (0..1) above which the average restarts; ``1`` disables it.
-        The default 0.2 was set from measurements here: consecutive frames of the
+        The default 0.2 was set from measurements: consecutive frames of the
         sample video are at most 0.025 apart, and 96 % of pairs of different dataset
         images (OceanDark, UIEB C60, RUIE) lie above 0.2 (88 % above 0.35).
     """

@@ -23,13 +23,12 @@ from .flicker import FlickerMeter
 
 __all__ = ["VideoResult", "enhance_video", "DEFAULT_PRESET", "DEFAULT_FLICKER_STEP"]
 
-#: x264 preset used by default. Measured here at 720p (CPU ms a frame / Mbit/s at crf 20,
-#: 30 fps): ultrafast 13 / 15, superfast 23.5 / 4.6, veryfast 33 / 3.0. Only ultrafast
-#: leaves room for twice real time on two cores beside decoding (6.6) and the default
-#: method (11); pass ``preset="superfast"`` (``--preset``) for files a third the size.
+#: x264 preset used by default: on two cores only ultrafast leaves room for twice real
+#: time at 720p beside decoding and the default method; pass ``preset="superfast"``
+#: (``--preset``) for files about a third the size.
 DEFAULT_PRESET = "ultrafast"
 #: Pixel subsampling of the flicker fit: every 4th row and column (1/16 of the pixels,
-#: 57,600 at 720p; 0.5 ms a frame instead of 5.7 for all of them).
+#: 57,600 at 720p: enough for the fit, at a fraction of the cost of all of them).
 DEFAULT_FLICKER_STEP = 4
 
 

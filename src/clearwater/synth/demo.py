@@ -25,7 +25,7 @@ from .water import WATER_TYPES
 
 __all__ = ["DEMO_METHODS", "DEMO_WATERS", "DemoResult", "build_demo", "psnr"]
 
-#: The methods the demo runs: the thesis pipeline and its CLAHE variant (issue #2), and
+#: The methods the demo runs: the thesis pipeline and its CLAHE variant, and
 #: clearwater's default method beside them, so a newcomer sees what `enhance` does.
 DEMO_METHODS: tuple[str, ...] = ("rajesh2019", "rajesh2019-clahe", "clearwater")
 #: The demo's waters: label -> water type of :data:`~clearwater.synth.water.WATER_TYPES`.
