@@ -42,8 +42,8 @@ def _signature(frame: np.ndarray) -> np.ndarray:
 
     The thumbnail is an area average of a strided subsample (every ``step``-th pixel,
     ``step`` leaving at least twice the thumbnail's size), a small fraction of the cost
-    of an area average of the whole frame, which every frame of a stream pays. On a real 1080p frame the two signatures differ by 0.015, against a cut threshold
-    of 0.2.
+    of an area average of the whole frame, which every frame of a stream pays. On a
+    real 1080p frame the two signatures differ by 0.015, against a cut threshold of 0.2.
     """
     step = max(1, min(frame.shape[0] // (2 * _THUMB[1]), frame.shape[1] // (2 * _THUMB[0])))
     sample = np.ascontiguousarray(frame[::step, ::step]) if step > 1 else frame
