@@ -100,7 +100,7 @@ def main(argv: list[str] | None = None) -> int:
     for name in wanted:
         try:
             get_method(name)
-        except Exception as exc:  # a teammate's method not written yet, or broken: list it, go on
+        except Exception as exc:  # a method that fails: list it, go on
             missing[name] = f"{type(exc).__name__}: {exc}"
             continue
         scores, sec = score_method(name, raws, outputs, reference=False)
