@@ -122,6 +122,7 @@ def register(app: typer.Typer) -> None:
         overwrite: bool = typer.Option(False, "--overwrite", help="Replace outputs that exist."),
         workers: int = typer.Option(1, "--workers", "-j", help="Files processed in parallel (threads)."),
         max_pixels: int = typer.Option(DEFAULT_MAX_PIXELS, "--max-pixels", help="Refuse images larger than this."),
+        scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Run on Dask: tcp://HOST:PORT (a running scheduler) or local:N (N worker processes)."),
     ) -> None:
         """Enhance image files and folders into OUTDIR, keeping format, bit depth and alpha."""
         try:
@@ -158,9 +159,9 @@ def register(app: typer.Typer) -> None:
         with Progress(*columns, console=console, transient=False) as progress:
             task = progress.add_task("enhance", total=len(todo), method=m.name)
 
-            def run(job: Job) -> None:
+            def run(job: Job, process=lambda job: _process(job, m.name, params, max_pixels)) -> None:
                 try:
-                    _process(job, m.name, params, max_pixels)
+                    process(job)
                 except Exception as exc:  # noqa: BLE001 - carry on past a bad file, name it and why
                     reason = str(exc) if str(exc) else type(exc).__name__
                     prefix = f"{job.source}: "
@@ -169,7 +170,13 @@ def register(app: typer.Typer) -> None:
                 finally:
                     progress.advance(task)
 
-            if workers == 1:
+            if scheduler is not None:
+                from ..cluster.cli import on_cluster
+
+                with on_cluster(scheduler, console, _process, todo, m.name, params, max_pixels, name="enhance") as batch:
+                    for done in batch.as_completed():
+                        run(done.item, lambda _job: done.result())
+            elif workers == 1:
                 for job in todo:
                     run(job)
             else:

@@ -1,0 +1,151 @@
+"""Run one function over many items as Dask tasks, and hand back each item as it finishes.
+
+Only the items (paths and settings, a few hundred bytes) travel through the scheduler:
+each worker reads its input from the shared filesystem and writes its output there
+itself. Every task runs the function with one thread of OpenCV and numba (a worker
+process is one core; start workers with ``--nthreads 1`` and one process a core).
+
+A worker that dies mid-task (killed, out of memory) is noticed by the scheduler, which
+runs its tasks again on the others: the outputs are written atomically, so a task that
+ran twice leaves one complete file. An exception raised by the function comes back
+with its type when that pickles, else as :class:`TaskError` with the same message,
+so the reason printed is the one a local run prints.
+"""
+
+from __future__ import annotations
+
+import pickle
+import threading
+import time
+import uuid
+from dataclasses import dataclass
+from typing import Any, Callable, Generic, Iterable, Iterator, TypeVar
+
+__all__ = ["TaskError", "Batch", "Done", "DRAIN_TIMEOUT"]
+
+T = TypeVar("T")
+
+#: Seconds to wait, after a cancel, for the tasks already running to end, so that none
+#: is stopped with its output half-written (a task cannot be stopped from outside).
+DRAIN_TIMEOUT = 60.0
+
+_lock = threading.Lock()
+_in_flight = 0  # tasks of this module running in this worker process
+
+
+class TaskError(Exception):
+    """An exception from a task whose own type cannot travel back: its one-line message."""
+
+
+def _travels(exc: BaseException) -> bool:
+    try:
+        clone = pickle.loads(pickle.dumps(exc))
+    except Exception:  # noqa: BLE001 - anything that stops a round trip
+        return False
+    return type(clone) is type(exc) and str(clone) == str(exc)
+
+
+def _task(fn: Callable, item: Any, args: tuple, kwargs: dict, threads: int) -> Any:
+    """Run ``fn(item, *args, **kwargs)`` on a worker, counted as in flight."""
+    global _in_flight
+    with _lock:
+        _in_flight += 1
+    try:
+        if threads:
+            from .._threads import set_threads
+
+            set_threads(threads)
+        try:
+            return fn(item, *args, **kwargs)
+        except Exception as exc:
+            if _travels(exc):
+                raise
+            raise TaskError(str(exc) or type(exc).__name__) from None
+    finally:
+        with _lock:
+            _in_flight -= 1
+
+
+def _busy() -> int:
+    """Tasks of this module running in this worker process now (for :meth:`Batch.cancel`)."""
+    return _in_flight
+
+
+@dataclass(frozen=True)
+class Done(Generic[T]):
+    """A finished task: its item and its future."""
+
+    item: T
+    future: Any
+
+    def result(self) -> Any:
+        """The function's return value; raises what it raised (or KilledWorker, CancelledError)."""
+        return self.future.result()
+
+
+class Batch(Generic[T]):
+    """``fn(item, *args, **kwargs)`` submitted as one task an item.
+
+    Use as a context manager: leaving it with an exception (Ctrl-C) cancels what has
+    not run and waits for the running tasks to end (see :meth:`cancel`).
+
+    Parameters
+    ----------
+    client : distributed.Client
+    fn : callable
+        A module-level function (workers import it by name).
+    items : iterable
+        One task each; small values (paths), never image data.
+    name : str
+        Prefix of the task keys (what the dashboard shows).
+    threads : int
+        OpenCV and numba threads inside each task (0 leaves them as the worker has them).
+    """
+
+    def __init__(self, client, fn: Callable, items: Iterable[T], *args: Any, name: str = "clearwater",
+                 threads: int = 1, **kwargs: Any) -> None:
+        if isinstance(threads, bool) or not isinstance(threads, int) or threads < 0:
+            raise ValueError(f"threads must be a non-negative integer, got {threads!r}")
+        self.client = client
+        self.items = list(items)
+        token = uuid.uuid4().hex[:8]
+        self.futures = [
+            client.submit(_task, fn, item, args, kwargs, threads, key=f"{name}-{token}-{i}", pure=False)
+            for i, item in enumerate(self.items)
+        ]
+        self._item = {f.key: item for f, item in zip(self.futures, self.items)}
+
+    def as_completed(self) -> Iterator[Done[T]]:
+        """Each item with its future, in the order they finish."""
+        from distributed import as_completed
+
+        for future in as_completed(self.futures):
+            yield Done(self._item[future.key], future)
+
+    def cancel(self, *, timeout: float = DRAIN_TIMEOUT) -> None:
+        """Cancel every task, then wait up to ``timeout`` s for those already running to end.
+
+        A running task cannot be stopped from outside, and it writes its output
+        atomically: waiting for it means the cluster is not torn down (``local:N``)
+        while a file is being written.
+        """
+        self.client.cancel(self.futures, force=True)
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            try:
+                busy = self.client.run(_busy)
+            except Exception:  # noqa: BLE001 - workers gone: nothing left running
+                return
+            if not any(busy.values()):
+                return
+            time.sleep(0.1)
+
+    def __enter__(self) -> "Batch[T]":
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if exc_type is not None:
+            self.cancel()
+        else:
+            for future in self.futures:
+                future.release()
