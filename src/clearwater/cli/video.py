@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from functools import partial
 from pathlib import Path
 
 import signal
@@ -36,8 +37,8 @@ def _check_method(name: str) -> str:
 
 
 def _run_video(source, output, method, params, no_smoothing, time_constant, codec, crf, preset,
-               side_by_side, overwrite, total, columns) -> None:
-    """Run enhance_video under a progress bar and print the result."""
+               side_by_side, overwrite, total, columns, runner=None) -> None:
+    """Run enhance_video (or ``runner``, with its arguments) under a progress bar and print the result."""
     from ..io.video import VideoError
     from ..stream.transcode import enhance_video
 
@@ -49,7 +50,7 @@ def _run_video(source, output, method, params, no_smoothing, time_constant, code
             bar.update(task, completed=done, fps=done / elapsed if elapsed > 0 else 0.0)
 
         try:
-            result = enhance_video(
+            result = (runner or enhance_video)(
                 source,
                 output,
                 method=method,
@@ -93,6 +94,7 @@ def register(app: typer.Typer) -> None:
         no_smoothing: bool = typer.Option(False, "--no-smoothing", help="Each frame with its own statistics (flickers)."),
         time_constant: float = typer.Option(1.0, "--time-constant", help="Smoothing time constant in seconds."),
         overwrite: bool = typer.Option(False, "--overwrite", help="Replace OUTPUT if it exists."),
+        scheduler: str | None = typer.Option(None, "--scheduler", help="Run on Dask, a segment a task: tcp://HOST:PORT or local:N."),
     ) -> None:
         """Enhance a video: keeps frame rate, timestamps and audio; prints the flicker at the end."""
         from ..io.video import VideoError, probe
@@ -116,8 +118,16 @@ def register(app: typer.Typer) -> None:
         main = threading.current_thread() is threading.main_thread()
         previous = signal.signal(signal.SIGTERM, _interrupt) if main else None  # a kill removes the partial file too
         try:
-            _run_video(source, output, method, params, no_smoothing, time_constant, codec, crf, preset,
-                       side_by_side, overwrite, total, columns)
+            if scheduler is not None:
+                from ..cluster.cli import cluster_client
+                from ..cluster.video import enhance_video_on_cluster
+
+                with cluster_client(scheduler, console) as client:
+                    _run_video(source, output, method, params, no_smoothing, time_constant, codec, crf, preset,
+                               side_by_side, overwrite, total, columns, partial(enhance_video_on_cluster, client))
+            else:
+                _run_video(source, output, method, params, no_smoothing, time_constant, codec, crf, preset,
+                           side_by_side, overwrite, total, columns)
         finally:
             if main:
                 signal.signal(signal.SIGTERM, previous)

@@ -140,6 +140,22 @@ class StreamEnhancer:
         self.frames += 1
         return self.method.render(frame, stats, **self.params)
 
+    def observe(self, frame: np.ndarray, timestamp: float | None = None) -> None:
+        """Take one frame into the smoothed statistics without rendering it.
+
+        A stream that starts in the middle of a video (one segment of it) is warmed
+        up this way on the frames before its start: after ``k`` time constants its
+        statistics are within ``exp(-k)`` of the difference they started with.
+        """
+        check_image(frame, name="frame", allow_gray=False)
+        if frame.dtype != np.uint8:
+            raise ValueError(f"frame must be uint8 RGB, got {frame.dtype}")
+        if self.smoothing:
+            frame = np.ascontiguousarray(frame)
+            stats = self.method.estimate(frame, **self.params)
+            if stats:
+                self._smooth(frame, stats, timestamp)
+
     def _smooth(self, frame: np.ndarray, stats: dict, timestamp: float | None) -> dict:
         cut = False
         if self.scene_cut < 1:
