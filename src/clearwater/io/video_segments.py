@@ -68,28 +68,16 @@ def read_span(path, start: int, end: int | None) -> Iterator[VideoFrame]:
         container.close()
 
 
-def _video_packets(part: Path, stream_out) -> Iterator[tuple[float, int, object]]:
-    container = _open_input(part)
+def _packets(path: Path, kind: str, stream_out, order: int) -> Iterator[tuple[float, int, object]]:
+    """``(decode time in s, order, packet)`` of the first ``kind`` ("video"/"audio") stream, retargeted to ``stream_out``."""
+    container = _open_input(path)
     try:
-        stream = container.streams.video[0]
+        stream = getattr(container.streams, kind)[0]
         for packet in container.demux(stream):
             if packet.dts is None:  # the demuxer's empty flush packet
                 continue
             packet.stream = stream_out
-            yield float(packet.dts * packet.time_base), 0, packet
-    finally:
-        container.close()
-
-
-def _audio_packets(source: Path, stream_out) -> Iterator[tuple[float, int, object]]:
-    container = _open_input(source)
-    try:
-        stream = container.streams.audio[0]
-        for packet in container.demux(stream):
-            if packet.dts is None:
-                continue
-            packet.stream = stream_out
-            yield float(packet.dts * packet.time_base), 1, packet
+            yield float(packet.dts * packet.time_base), order, packet
     finally:
         container.close()
 
@@ -169,9 +157,9 @@ def _remux(parts: list[Path], output: Path, source: Path | None, overwrite: bool
             src = _open_input(source) if source is not None else None
             try:
                 vs = out.add_stream_from_template(first.streams.video[0])
-                streams = [_chain(_video_packets(p, vs) for p in parts)]
+                streams = [_chain(_packets(p, "video", vs, 0) for p in parts)]
                 if src is not None:
-                    streams.append(_audio_packets(source, out.add_stream_from_template(src.streams.audio[0])))
+                    streams.append(_packets(source, "audio", out.add_stream_from_template(src.streams.audio[0]), 1))
                 for _, _, packet in heapq.merge(*streams, key=lambda item: (item[0], item[1])):
                     out.mux(packet)
             finally:
@@ -208,7 +196,7 @@ def _reencode(parts: list[Path], output: Path, source: Path, *, codec: str, crf:
                              preset=preset, audio_template=audio, overwrite=overwrite)
         try:
             frames = ((f.time, 0, f) for f in _chain(read_span(p, 0, None) for p in parts))
-            streams = [frames] + ([_audio_packets(source, audio)] if audio is not None else [])
+            streams = [frames] + ([_packets(source, "audio", audio, 1)] if audio is not None else [])
             for _, is_audio, item in heapq.merge(*streams, key=lambda entry: (entry[0], entry[1])):
                 if is_audio:
                     writer.write_audio(item)
