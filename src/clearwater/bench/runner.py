@@ -184,8 +184,13 @@ def _run_cached(job: Job, settings: RunSettings) -> tuple[dict | None, str | Non
     return record, None
 
 
-def run_jobs(jobs: list[Job], settings: RunSettings, *, workers: int = 1, progress: Callable[[Job], None] | None = None) -> tuple[list[dict], list[str]]:
-    """Run what is not cached yet; return every record and the failures ('file [method]: why')."""
+def run_jobs(jobs: list[Job], settings: RunSettings, *, workers: int = 1, progress: Callable[[Job], None] | None = None,
+             client=None) -> tuple[list[dict], list[str]]:
+    """Run what is not cached yet; return every record and the failures ('file [method]: why').
+
+    With a ``distributed.Client``, each record is a task on its cluster (``workers`` is
+    then unused); the workers write the cache, so an interrupted run resumes all the same.
+    """
     records: list[dict] = []
     failures: list[str] = []
     todo: list[Job] = []
@@ -200,7 +205,17 @@ def run_jobs(jobs: list[Job], settings: RunSettings, *, workers: int = 1, progre
             except (OSError, json.JSONDecodeError):
                 pass  # a damaged cache entry is recomputed
         todo.append(job)
-    if workers <= 1:
+    if client is not None:
+        from ..cluster.tasks import Batch
+
+        with Batch(client, _run_cached, todo, settings, name="bench") as batch:
+            for done in batch.as_completed():
+                rec, err = done.result()
+                records.extend([rec] if rec else [])
+                failures.extend([err] if err else [])
+                if progress:
+                    progress(done.item)
+    elif workers <= 1:
         for job in todo:
             rec, err = _run_cached(job, settings)
             records.extend([rec] if rec else [])

@@ -29,6 +29,7 @@ def register(app: typer.Typer) -> None:
         uiqm_variant: str = typer.Option("funiegan", "--uiqm-variant", help=f"UIQM variant: one of {', '.join(UIQM_VARIANTS)}."),
         uciqe_variant: str = typer.Option("matlab", "--uciqe-variant", help=f"UCIQE variant: one of {', '.join(UCIQE_VARIANTS)}."),
         features: bool = typer.Option(True, "--features/--no-features", help="Count ORB/SIFT homography inliers (navigation proxy)."),
+        scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Run on Dask, a record a task: tcp://HOST:PORT or local:N."),
     ) -> None:
         """Run methods over datasets and write results.csv, summary.csv, the thesis tables and report.html."""
         from ..bench.datasets import VIDEO_SUFFIXES, find_dataset, video_dataset
@@ -78,7 +79,13 @@ def register(app: typer.Typer) -> None:
             def tick(job):
                 bar.update(task, advance=1, description=f"{job.dataset}/{job.method}")
 
-            records, failures = run_jobs(jobs, settings, workers=workers, progress=tick)
+            if scheduler is None:
+                records, failures = run_jobs(jobs, settings, workers=workers, progress=tick)
+            else:
+                from ..cluster.cli import cluster_client
+
+                with cluster_client(scheduler, err) as client:
+                    records, failures = run_jobs(jobs, settings, progress=tick, client=client)
         wall = time.perf_counter() - t0
         rows = tidy_rows(records)
         summary = summarise(rows)
