@@ -109,10 +109,9 @@ class Batch(Generic[T]):
         self.client = client
         self.items = list(items)
         token = uuid.uuid4().hex[:8]
-        self.futures = [
-            client.submit(_task, fn, item, args, kwargs, threads, key=f"{name}-{token}-{i}", pure=False)
-            for i, item in enumerate(self.items)
-        ]
+        n = len(self.items)
+        self.futures = client.map(_task, [fn] * n, self.items, [args] * n, [kwargs] * n, [threads] * n,
+                                  key=[f"{name}-{token}-{i}" for i in range(n)], pure=False) if n else []
         self._item = {f.key: item for f, item in zip(self.futures, self.items)}
 
     def as_completed(self) -> Iterator[Done[T]]:
