@@ -52,9 +52,10 @@ def _task(fn: Callable, item: Any, args: tuple, kwargs: dict, threads: int) -> A
         _in_flight += 1
     try:
         if threads:
-            from .._threads import set_threads
+            from .._threads import get_threads, set_threads
 
-            set_threads(threads)
+            if get_threads() != (threads, threads):  # OpenCV rebuilds its pool on every set: only when it changes
+                set_threads(threads)
         try:
             return fn(item, *args, **kwargs)
         except Exception as exc:
@@ -73,14 +74,20 @@ def _busy() -> int:
 
 @dataclass(frozen=True)
 class Done(Generic[T]):
-    """A finished task: its item and its future."""
+    """A finished task: its item, its future, and what it gave (a value or an exception)."""
 
     item: T
     future: Any
+    outcome: Any
 
     def result(self) -> Any:
         """The function's return value; raises what it raised (or KilledWorker, CancelledError)."""
-        return self.future.result()
+        if self.future.status == "error":
+            _typ, exc, tb = self.outcome
+            raise exc.with_traceback(tb)
+        if isinstance(self.outcome, BaseException) and self.future.cancelled():
+            raise self.outcome
+        return self.outcome
 
 
 class Batch(Generic[T]):
@@ -118,8 +125,8 @@ class Batch(Generic[T]):
         """Each item with its future, in the order they finish."""
         from distributed import as_completed
 
-        for future in as_completed(self.futures):
-            yield Done(self._item[future.key], future)
+        for future, outcome in as_completed(self.futures, with_results=True, raise_errors=False):
+            yield Done(self._item[future.key], future, outcome)
 
     def cancel(self, *, timeout: float = DRAIN_TIMEOUT) -> None:
         """Cancel every task, then wait up to ``timeout`` s for those already running to end.

@@ -15,7 +15,9 @@ from __future__ import annotations
 
 import heapq
 import os
+import queue
 import tempfile
+import threading
 from fractions import Fraction
 from pathlib import Path
 from typing import Iterable, Iterator
@@ -23,6 +25,9 @@ from typing import Iterable, Iterator
 from .video import _AUDIO_REMUX, VideoError, VideoFrame, VideoReader, VideoWriter, _container_kind, _open_input
 
 __all__ = ["keyframes", "read_span", "join_parts"]
+
+_AHEAD = 8  # decoded frames waiting for the caller at most
+_END = object()
 
 
 def keyframes(path) -> list[int]:
@@ -40,10 +45,51 @@ def keyframes(path) -> list[int]:
 
 
 def read_span(path, start: int, end: int | None) -> Iterator[VideoFrame]:
-    """Decode the frames with ``start <= pts < end`` (``end`` None: to the end of the file)."""
+    """Decode the frames with ``start <= pts < end`` (``end`` None: to the end of the file).
+
+    The decoding runs in a background thread a few frames ahead of the caller (PyAV
+    releases the GIL in the decoder), as :class:`~clearwater.io.video.VideoReader` does.
+    """
+    items: queue.Queue = queue.Queue(maxsize=_AHEAD)
+    stop = threading.Event()
+
+    def produce() -> None:
+        try:
+            for frame in _decode_span(Path(path), start, end):
+                while not stop.is_set():
+                    try:
+                        items.put(frame, timeout=0.1)
+                        break
+                    except queue.Full:
+                        continue
+                if stop.is_set():
+                    return
+            items.put(_END)
+        except BaseException as exc:  # handed to the caller's thread
+            items.put(exc)
+
+    thread = threading.Thread(target=produce, name="clearwater-decode-span", daemon=True)
+    thread.start()
+    try:
+        while True:
+            item = items.get()
+            if item is _END:
+                return
+            if isinstance(item, BaseException):
+                raise item
+            yield item
+    finally:
+        stop.set()
+        while thread.is_alive():
+            try:
+                items.get(timeout=0.1)
+            except queue.Empty:
+                pass
+
+
+def _decode_span(path: Path, start: int, end: int | None) -> Iterator[VideoFrame]:
     import av
 
-    path = Path(path)
     container = _open_input(path)
     try:
         stream = container.streams.video[0]
