@@ -21,6 +21,7 @@ def bag(
     set_: List[str] = typer.Option([], "--set", help="A method parameter, KEY=VALUE (repeatable)."),
     smoothing: bool = typer.Option(True, "--smoothing/--no-smoothing", help="Smooth the method's statistics over time."),
     time_constant: float = typer.Option(1.0, "--time-constant", help="Smoothing time constant in seconds."),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Run on Dask, a window of bag time a task: tcp://HOST:PORT or local:N."),
 ) -> None:
     """Copy a bag with every message unchanged and add the enhanced image topic."""
     from ..io.bag import BagError, process_bag
@@ -40,8 +41,17 @@ def bag(
             progress.update(task, completed=done, total=total)
 
         try:
-            summary = process_bag(input, output, topic=topic, out_topic=out_topic, method=method, params=params,
-                                  smoothing=smoothing, time_constant=time_constant, progress=on_frame)
+            if scheduler is None:
+                summary = process_bag(input, output, topic=topic, out_topic=out_topic, method=method, params=params,
+                                      smoothing=smoothing, time_constant=time_constant, progress=on_frame)
+            else:
+                from ..cluster.bag import process_bag_on_cluster
+                from ..cluster.cli import cluster_client
+
+                with cluster_client(scheduler, console) as client:
+                    summary = process_bag_on_cluster(client, input, output, topic=topic, out_topic=out_topic, method=method,
+                                                     params=params, smoothing=smoothing, time_constant=time_constant,
+                                                     progress=on_frame)
         except (BagError, FileExistsError, ValueError) as exc:
             raise fail(str(exc))
     note = f", {summary.frames_malformed} malformed skipped" if summary.frames_malformed else ""
