@@ -125,21 +125,27 @@ def bench_overhead(tmp: Path, n: int) -> None:
     src = tmp / "tiny"
     for i in range(n):
         write_image(src / f"t{i:04d}.png", np.full((8, 8, 3), i % 256, np.uint8))
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for p in sorted(src.iterdir()):
         _process(Job(p, tmp / "tiny_local" / p.name), "identity", {}, 100_000_000)
-    serial = time.perf_counter() - t0
-    cluster, client = _cluster(1)
+    serial, serial_cpu = time.perf_counter() - t0, time.process_time() - c0
+    cluster, client = _cluster(1)  # the scheduler runs in this process, the worker in its own
+
+    def worker_cpu() -> float:
+        return sum(client.run(lambda: time.process_time()).values())
+
     try:
         _warm(client, "identity")
-        t0 = time.perf_counter()
+        t0, c0, w0 = time.perf_counter(), time.process_time(), worker_cpu()
         enhance_files(client, [src], tmp / "tiny_cluster", method="identity")
-        wall = time.perf_counter() - t0
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0 + worker_cpu() - w0
     finally:
         client.close()
         cluster.close()
     print(f"scheduling overhead, identity, {n} tasks on 1 worker: {wall:.2f} s against {serial:.2f} s in a loop: "
-          f"{(wall - serial) / n * 1000:.2f} ms a task (target <= 5 ms)")
+          f"{(wall - serial) / n * 1000:.2f} ms a task of wall time (target <= 5 ms); CPU time (client, scheduler and "
+          f"worker) {(cpu - serial_cpu) / n * 1000:.2f} ms a task beyond the loop's; load average "
+          f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
 
 
 def bench_sigkill(tmp: Path) -> None:
@@ -222,15 +228,28 @@ def bench_video(tmp: Path, seconds: float) -> None:
     finally:
         client.close()
         cluster.close()
-    worst, total = float("inf"), 0
-    with VideoReader(tmp / "local.mp4", audio=False) as a, VideoReader(tmp / "cluster.mp4", audio=False) as b:
-        for x, y in zip(a, b):
-            mse = float(np.mean((x.rgb.astype(np.float64) - y.rgb) ** 2))
-            worst = min(worst, float("inf") if mse == 0 else 10 * np.log10(255.0 ** 2 / mse))
-            total += 1
-    print(f"video 1080p, {seconds:.0f} s ({result.frames} frames): `clearwater video` {local:.1f} s (process start "
-          f"included), 2 workers {wall:.1f} s: {local / wall:.2f}x (target >= 1.7x); worst frame {worst:.1f} dB from "
-          f"the local output over {total} frames (target >= 40); peak RSS a worker {max(rss.values()):.0f} MiB")
+    # the codec noise itself: both outputs against the local run encoded losslessly (crf 0)
+    subprocess.run(CLI + ["video", str(video), "-o", str(tmp / "lossless.mp4"), "--crf", "0"], check=True, capture_output=True)
+    psnr = {"cluster": [], "local": [], "noise_cluster": []}
+    with VideoReader(tmp / "local.mp4", audio=False) as a, VideoReader(tmp / "cluster.mp4", audio=False) as b, \
+            VideoReader(tmp / "lossless.mp4", audio=False) as c:
+        for x, y, z in zip(a, b, c):
+            psnr["cluster"].append(_psnr(x.rgb, y.rgb))
+            psnr["local"].append(_psnr(x.rgb, z.rgb))
+            psnr["noise_cluster"].append(_psnr(y.rgb, z.rgb))
+    q = {k: (min(v), float(np.median(v))) for k, v in psnr.items()}
+    print(f"video 1080p, {seconds:.0f} s ({result.frames} frames, {len(psnr['local'])} compared): `clearwater video` "
+          f"{local:.1f} s (process start included), 2 workers {wall:.1f} s: {local / wall:.2f}x (target >= 1.7x); "
+          f"peak RSS a worker {max(rss.values()):.0f} MiB")
+    print(f"  cluster output against the local output: worst frame {q['cluster'][0]:.1f} dB, median {q['cluster'][1]:.1f}"
+          f" (target >= 40); codec noise, against the same frames encoded losslessly: local output worst "
+          f"{q['local'][0]:.1f} / median {q['local'][1]:.1f} dB, cluster output worst {q['noise_cluster'][0]:.1f} / median "
+          f"{q['noise_cluster'][1]:.1f} dB")
+
+
+def _psnr(a: np.ndarray, b: np.ndarray) -> float:
+    mse = float(np.mean((a.astype(np.float64) - b) ** 2))
+    return float("inf") if mse == 0 else 10 * np.log10(255.0 ** 2 / mse)
 
 
 def main() -> None:
@@ -240,13 +259,15 @@ def main() -> None:
     ap.add_argument("--overhead-tasks", type=int, default=400)
     ap.add_argument("--video-seconds", type=float, default=300.0)
     ap.add_argument("--skip-video", action="store_true")
+    ap.add_argument("--only-video", action="store_true")
     args = ap.parse_args()
     w, h = (int(v) for v in args.size.lower().split("x"))
     with tempfile.TemporaryDirectory() as tmp_name:
         tmp = Path(tmp_name)
-        bench_equality_and_scaling(tmp, args.images, (w, h))
-        bench_sigkill(tmp)
-        bench_overhead(tmp, args.overhead_tasks)
+        if not args.only_video:
+            bench_equality_and_scaling(tmp, args.images, (w, h))
+            bench_sigkill(tmp)
+            bench_overhead(tmp, args.overhead_tasks)
         if not args.skip_video:
             bench_video(tmp, args.video_seconds)
     sys.stdout.flush()

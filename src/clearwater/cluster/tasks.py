@@ -31,6 +31,7 @@ DRAIN_TIMEOUT = 60.0
 
 _lock = threading.Lock()
 _in_flight = 0  # tasks of this module running in this worker process
+_prepared = False
 
 
 class TaskError(Exception):
@@ -45,11 +46,30 @@ def _travels(exc: BaseException) -> bool:
     return type(clone) is type(exc) and str(clone) == str(exc)
 
 
+def _prepare_worker() -> None:
+    """Once per worker process: keep freed frame-sized buffers for reuse.
+
+    Dask's nanny starts workers with ``MALLOC_TRIM_THRESHOLD_=65536``, which also fixes
+    glibc's mmap threshold at its 128 KiB default: every frame buffer is then mapped,
+    faulted in and unmapped again. Measured on the shared 2-core machine, the 720p
+    sample video as one segment took 9.6-10.2 s of CPU in a worker against 5.5-5.7 s in
+    a plain process. :func:`clearwater.ros._malloc.keep_large_buffers` undoes it (freed
+    memory up to 256 MiB is kept by the process instead of returned to the OS).
+    """
+    global _prepared
+    if not _prepared:
+        from ..ros._malloc import keep_large_buffers
+
+        keep_large_buffers()
+        _prepared = True
+
+
 def _task(fn: Callable, item: Any, args: tuple, kwargs: dict, threads: int) -> Any:
     """Run ``fn(item, *args, **kwargs)`` on a worker, counted as in flight."""
     global _in_flight
     with _lock:
         _in_flight += 1
+        _prepare_worker()
     try:
         if threads:
             from .._threads import get_threads, set_threads
