@@ -24,7 +24,6 @@ import argparse
 import json
 import logging
 import os
-import resource
 import signal
 import subprocess
 import sys
@@ -39,6 +38,16 @@ ROOT = Path(__file__).resolve().parents[1]
 SAMPLE = ROOT.parent / "shared" / "datasets" / "video" / "degraded_video.mp4"
 DASK = Path(sys.executable).with_name("dask")
 CLI = [sys.executable, "-m", "clearwater"]
+
+
+def _peak_rss_mib() -> float:
+    """This process's peak resident memory since it started (VmHWM; ``ru_maxrss`` would
+    carry the parent's peak over a fork and exec)."""
+    with open("/proc/self/status") as fh:
+        for line in fh:
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024
+    return float("nan")
 
 
 def _sample_frames(n: int, size: tuple[int, int]) -> list[np.ndarray]:
@@ -106,7 +115,7 @@ def bench_equality_and_scaling(tmp: Path, n: int, size: tuple[int, int]) -> None
             t0 = time.perf_counter()
             summary = enhance_files(client, [src], tmp / f"cluster{workers}", method="rajesh2019")
             walls[workers] = time.perf_counter() - t0
-            rss = client.run(lambda: resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
+            rss = client.run(_peak_rss_mib)
         finally:
             client.close()
             cluster.close()
@@ -224,7 +233,7 @@ def bench_video(tmp: Path, seconds: float) -> None:
         t0 = time.perf_counter()
         result = enhance_video_on_cluster(client, video, tmp / "cluster.mp4")
         wall = time.perf_counter() - t0
-        rss = client.run(lambda: resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
+        rss = client.run(_peak_rss_mib)
     finally:
         client.close()
         cluster.close()
