@@ -102,4 +102,5 @@ def dashboard_line(client) -> str:
     services = client.scheduler_info().get("services", {})
     if link and "dashboard" in services:
         return f"scheduler {client.scheduler.address}, {workers} worker(s); dashboard {link}"
-    return f"scheduler {client.scheduler.address}, {workers} worker(s); no dashboard (the scheduler needs bokeh>=3.1)"
+    return (f"scheduler {client.scheduler.address}, {workers} worker(s); no dashboard (a scheduler serves one when it "
+            "has bokeh>=3.1 and was not started with --no-dashboard)")
