@@ -143,11 +143,12 @@ def test_ctrl_c_cancels_the_run_and_leaves_no_partial_file(tmp_path):
     _images(src, n, h=540, w=960)
     out = tmp_path / "out"
     run = subprocess.Popen([sys.executable, "-m", "clearwater", "enhance", str(src), "-o", str(out), "--method", "rajesh2019",
-                            "--scheduler", "local:2"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+                            "--scheduler", "local:2"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                           start_new_session=True)
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and len(list(out.glob("img*"))) < 3:
         time.sleep(0.02)
-    run.send_signal(signal.SIGINT)
+    os.killpg(run.pid, signal.SIGINT)  # as Ctrl-C in a terminal: the command and its worker processes
     output, _ = run.communicate(timeout=120)
     assert run.returncode == 130, output
     assert "interrupted" in output
