@@ -40,6 +40,19 @@ class _Bar:
             self.progress = None
 
 
+def _on_cluster(scheduler: str, input: Path, output: Path, plan: dict[str, str], **options):
+    """The bag's one image topic enhanced on Dask, a window of bag time a task."""
+    if len(plan) != 1:
+        raise ValueError(f"--scheduler enhances one image topic a run; this bag has {len(plan)} "
+                         f"({', '.join(plan)}): choose one with --topic")
+    from ..cluster.bag import process_bag_on_cluster
+    from ..cluster.cli import cluster_client
+
+    (topic, out_topic), = plan.items()
+    with cluster_client(scheduler, console) as client:
+        return process_bag_on_cluster(client, input, output, topic=topic, out_topic=out_topic, **options)
+
+
 def bag(
     input: Path = typer.Argument(..., metavar="INPUT", help="ROS 1 .bag file or ROS 2 bag folder (sqlite3 or mcap)."),
     output: Path = typer.Argument(..., metavar="OUTPUT", help="Output bag of the same kind; must not exist."),
@@ -49,6 +62,7 @@ def bag(
     set_: List[str] = typer.Option([], "--set", help="A method parameter, KEY=VALUE (repeatable)."),
     smoothing: bool = typer.Option(True, "--smoothing/--no-smoothing", help="Smooth the method's statistics over time."),
     time_constant: float = typer.Option(1.0, "--time-constant", help="Smoothing time constant in seconds."),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Run on Dask, a window of bag time a task (one image topic): tcp://HOST:PORT or local:N."),
 ) -> None:
     """Copy a bag with every message unchanged and add an enhanced topic beside each image topic."""
     from ..io.bag import BagError, bag_topics, process_bag, remove_stale_partials
@@ -73,8 +87,12 @@ def bag(
         keep_large_buffers()  # frame-sized buffers are reused instead of faulted in per frame
         bar = _Bar(f"{len(plan)} topic{'s' if len(plan) != 1 else ''}")
         try:
-            summary = process_bag(input, output, topics=list(plan), out_topic=out_topic, method=method, params=params,
-                                  smoothing=smoothing, time_constant=time_constant, progress=bar)
+            if scheduler is None:
+                summary = process_bag(input, output, topics=list(plan), out_topic=out_topic, method=method,
+                                      params=params, smoothing=smoothing, time_constant=time_constant, progress=bar)
+            else:
+                summary = _on_cluster(scheduler, input, output, plan, method=method, params=params,
+                                      smoothing=smoothing, time_constant=time_constant, progress=bar)
         except (BagError, FileExistsError, ValueError) as exc:
             bar.stop()  # the bar's last state first, then the error under it
             raise fail(str(exc)) from None

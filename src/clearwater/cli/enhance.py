@@ -217,6 +217,11 @@ def _process(job: Job, cfg: Settings, gate: _WriteGate) -> list[str]:
     return [f"{job.source}: holds {meta.frames} frames; only the first was used"] if meta.frames > 1 else []
 
 
+def _process_task(job: Job, cfg: Settings) -> list[str]:
+    """:func:`_process` as a task on a cluster worker (the write gate is the worker's own)."""
+    return _process(job, cfg, _WriteGate())
+
+
 def _run_workers(todo: list[Job], workers: int, work: Callable[[Job], Any], results: queue.Queue, stop: threading.Event) -> list[threading.Thread]:
     """Start ``workers`` daemon threads that each take the next job when free, until
     ``stop``; each puts ``(job, kind, value)`` on ``results``. Daemon threads, so that
@@ -273,6 +278,9 @@ def register(app: typer.Typer) -> None:
         allow_corrupt: bool = typer.Option(
             False, "--allow-corrupt", help="Enhance JPEGs whose data libjpeg reports as corrupt (filled in)."
         ),
+        scheduler: Optional[str] = typer.Option(
+            None, "--scheduler", help="Run on Dask: tcp://HOST:PORT (a running scheduler) or local:N (N worker processes)."
+        ),
     ) -> None:
         """Enhance image files and folders into OUTDIR, keeping format, bit depth and alpha."""
         try:
@@ -321,25 +329,44 @@ def register(app: typer.Typer) -> None:
         with Progress(*columns, console=console, transient=False) as progress:
             task = progress.add_task("enhance", total=len(todo), method=m.name)
             threads: list[threading.Thread] = []
+
+            def settle(job: Job, kind: str, value: Any) -> None:
+                nonlocal finished, done, disk_error
+                finished += 1
+                progress.advance(task)
+                if kind == "done":
+                    done += 1
+                    for note in value:
+                        progress.console.print(f"[yellow]note:[/] {escape(note)}", highlight=False)
+                elif kind == "disk":
+                    if disk_error is None:
+                        disk_error = value
+                        stop.set()
+                elif kind == "failed":
+                    failures.append((job.source, _reason(job, value)))
+
+            if scheduler is not None:  # one task a file on Dask; Ctrl-C there cancels the tasks and exits 130
+                from ..cluster.cli import on_cluster
+
+                with on_cluster(scheduler, console, _process_task, todo, cfg, name="enhance") as batch:
+                    for item in batch.as_completed():
+                        try:
+                            value = item.result()
+                        except OSError as exc:
+                            settle(item.item, "disk" if exc.errno in _DISK_ERRORS else "failed", exc)
+                        except Exception as exc:  # noqa: BLE001 - carry on past a bad file, name it and why
+                            settle(item.item, "failed", exc)
+                        else:
+                            settle(item.item, "done", value)
             try:
-                threads += _run_workers(todo, workers, lambda job: _process(job, cfg, gate), results, stop)
+                if scheduler is None:
+                    threads += _run_workers(todo, workers, lambda job: _process(job, cfg, gate), results, stop)
                 while finished < len(todo) and (any(t.is_alive() for t in threads) or not results.empty()):
                     try:
                         job, kind, value = results.get(timeout=0.1)
                     except queue.Empty:
                         continue
-                    finished += 1
-                    progress.advance(task)
-                    if kind == "done":
-                        done += 1
-                        for note in value:
-                            progress.console.print(f"[yellow]note:[/] {escape(note)}", highlight=False)
-                    elif kind == "disk":
-                        if disk_error is None:
-                            disk_error = value
-                            stop.set()
-                    elif kind == "failed":
-                        failures.append((job.source, _reason(job, value)))
+                    settle(job, kind, value)
             except KeyboardInterrupt:
                 interrupted = True
                 stop.set()  # no file is taken after this one
