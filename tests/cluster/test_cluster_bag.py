@@ -49,7 +49,7 @@ def _pixels(raw: bytes) -> np.ndarray:
 def test_bag_windows_joined_in_order_match_the_local_run(tmp_path, dask_client):
     src = tmp_path / "in.bag"
     _bag(src, 60)  # 12 s of bag time: four windows of 3 s, three of them warmed up
-    local = process_bag(src, tmp_path / "local.bag", topic="/cam/image_raw")
+    local = process_bag(src, tmp_path / "local.bag", topics=["/cam/image_raw"])
     joined = process_bag_on_cluster(dask_client, src, tmp_path / "cluster.bag", topic="/cam/image_raw", window_seconds=3)
     assert (joined.messages_copied, joined.frames_enhanced) == (local.messages_copied, local.frames_enhanced) == (120, 60)
     ours, theirs = _messages(tmp_path / "cluster.bag"), _messages(tmp_path / "local.bag")
