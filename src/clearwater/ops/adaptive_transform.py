@@ -34,6 +34,7 @@ curves      (3, n + 1) coefficients
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import numpy as np
 
@@ -79,12 +80,17 @@ def bernstein_to_power(curves: np.ndarray) -> np.ndarray:
     ``C(n, k) u^k (1 - u)^(n - k) = sum_j C(n, k) C(n - k, j - k) (-1)^(j - k) u^j``.
     """
     curves = np.asarray(curves, dtype=np.float64)
-    n = curves.shape[1] - 1
+    return curves @ _bernstein_matrix(curves.shape[1] - 1)
+
+
+@lru_cache(maxsize=4)
+def _bernstein_matrix(n: int) -> np.ndarray:
     conv = np.zeros((n + 1, n + 1))
     for k in range(n + 1):
         for j in range(k, n + 1):
             conv[k, j] = math.comb(n, k) * math.comb(n - k, j - k) * (-1.0) ** (j - k)
-    return curves @ conv
+    conv.setflags(write=False)
+    return conv
 
 
 def adaptive_transform(

@@ -11,6 +11,8 @@ the output is the same for any number of bands.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numba
 import numpy as np
 
@@ -101,6 +103,19 @@ def pack_transform(transform: dict[str, np.ndarray]) -> tuple[np.ndarray, np.nda
             np.ascontiguousarray(bernstein_to_power(curves), np.float32))
 
 
+@lru_cache(maxsize=16)
+def _axes(h: int, w: int, rows: int, cols: int) -> tuple[np.ndarray, ...]:
+    """The kernel's row and column interpolation arrays for an ``h x w`` frame (the same every frame)."""
+    y0, y1, wy = grid_coordinates(h, rows)
+    x0, _, wx = grid_coordinates(w, cols)
+    starts = np.concatenate([[0], np.flatnonzero(np.diff(x0)) + 1, [w]]).astype(np.int64)
+    axes = (y0.astype(np.int32), y1.astype(np.int32), wy.astype(np.float32), x0.astype(np.int32),
+            wx.astype(np.float32), starts)
+    for a in axes:
+        a.setflags(write=False)
+    return axes
+
+
 def adaptive_transform_u8(image: np.ndarray, transform: dict[str, np.ndarray], *, threads: int = 1) -> np.ndarray:
     """The transform of a uint8 RGB frame ``(H, W, 3)``, a new uint8 frame, on up to ``threads`` bands.
 
@@ -113,11 +128,7 @@ def adaptive_transform_u8(image: np.ndarray, transform: dict[str, np.ndarray], *
     src = np.ascontiguousarray(image)
     h, w = src.shape[:2]
     grid, coef, poly = pack_transform(transform)
-    y0, y1, wy = grid_coordinates(h, grid.shape[0])
-    x0, _, wx = grid_coordinates(w, grid.shape[1])
-    starts = np.concatenate([[0], np.flatnonzero(np.diff(x0)) + 1, [w]]).astype(np.int64)
-    axes = (y0.astype(np.int32), y1.astype(np.int32), wy.astype(np.float32), x0.astype(np.int32),
-            wx.astype(np.float32), starts)
+    axes = _axes(h, w, grid.shape[0], grid.shape[1])
     out = np.empty_like(src)
     flat_src, flat_out = src.reshape(h, w * 3), out.reshape(h, w * 3)
     bands = max(1, min(int(threads), (h * w) // BAND_PIXELS, h))
