@@ -127,7 +127,7 @@ def bench_equality_and_scaling(tmp: Path, n: int, size: tuple[int, int]) -> None
 
 
 def bench_overhead(tmp: Path, n: int) -> None:
-    from clearwater.cli.enhance import Job, _process
+    from clearwater.cli.enhance import Job, Settings, _process_task
     from clearwater.cluster import enhance_files
     from clearwater.io.image import write_image
 
@@ -135,8 +135,9 @@ def bench_overhead(tmp: Path, n: int) -> None:
     for i in range(n):
         write_image(src / f"t{i:04d}.png", np.full((8, 8, 3), i % 256, np.uint8))
     t0, c0 = time.perf_counter(), time.process_time()
+    cfg = Settings("identity", {}, 100_000_000, False, 2**40, "")
     for p in sorted(src.iterdir()):
-        _process(Job(p, tmp / "tiny_local" / p.name), "identity", {}, 100_000_000)
+        _process_task(Job(p, tmp / "tiny_local" / p.name), cfg)
     serial, serial_cpu = time.perf_counter() - t0, time.process_time() - c0
     cluster, client = _cluster(1)  # the scheduler runs in this process, the worker in its own
 
