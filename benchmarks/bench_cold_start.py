@@ -56,8 +56,11 @@ def _scene_image(path: Path) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--methods", default=f"{DEFAULT_METHOD},clearwater-net,rajesh2019",
-                        help="comma-separated methods for sections 1 and 2")
+    parser.add_argument(
+        "--methods",
+        default=f"{DEFAULT_METHOD},clearwater-net,rajesh2019",
+        help="comma-separated methods for sections 1 and 2",
+    )
     parser.add_argument("--image", type=Path, help="the image to enhance (default: a synthetic 1280x720 JPEG)")
     parser.add_argument("--skip-demo", action="store_true", help="leave out section 3")
     args = parser.parse_args()
@@ -88,9 +91,11 @@ def main() -> None:
             ahead, _ = _clearwater(install, cache)
             demo, said = _clearwater(["demo", "-o", str(tmp / "demo")], cache)
             cold_demo, _ = _clearwater(["demo", "-o", str(tmp / "demo-cold")], tmp / "cache-demo-cold")
-            print(f"demo ({', '.join(DEMO_METHODS)}): warmup at install {ahead:.1f} s, then demo {demo:.1f} s "
-                  f"(<= 30 s: {'met' if demo <= 30 else 'NOT met'}{', compiled!' if said else ''}); "
-                  f"demo with an empty cache {cold_demo:.1f} s")
+            print(
+                f"demo ({', '.join(DEMO_METHODS)}): warmup at install {ahead:.1f} s, then demo {demo:.1f} s "
+                f"(<= 30 s: {'met' if demo <= 30 else 'NOT met'}{', compiled!' if said else ''}); "
+                f"demo with an empty cache {cold_demo:.1f} s"
+            )
 
 
 if __name__ == "__main__":

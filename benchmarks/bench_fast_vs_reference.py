@@ -32,7 +32,9 @@ def sample(datasets: Path, per_folder: int) -> list[Path]:
     """The first ``per_folder`` images (sorted, recursively) of each top-level folder."""
     out: list[Path] = []
     for folder in sorted(p for p in datasets.iterdir() if p.is_dir()):
-        files = sorted(p for p in folder.rglob("*") if p.suffix.lower() in _EXT and not any(s in p.parts for s in _SKIP))
+        files = sorted(
+            p for p in folder.rglob("*") if p.suffix.lower() in _EXT and not any(s in p.parts for s in _SKIP)
+        )
         out += files[:per_folder]
     return out
 
@@ -50,13 +52,17 @@ def main() -> int:
     images = [(p, read_image(p)) for p in sample(a.datasets, a.per_folder)]
     images = [(p, x) for p, x in images if x.ndim == 3 and x.shape[2] == 3]
     cases = [(str(p.relative_to(a.datasets)), x) for p, x in images]
-    cases += [(f"{p.relative_to(a.datasets)} at 3840x2160", cv2.resize(x, (3840, 2160), interpolation=cv2.INTER_CUBIC))
-              for p, x in images[: a.upscale_4k]]
+    cases += [
+        (f"{p.relative_to(a.datasets)} at 3840x2160", cv2.resize(x, (3840, 2160), interpolation=cv2.INTER_CUBIC))
+        for p, x in images[: a.upscale_4k]
+    ]
     print(f"fast path against reference, {len(cases)} images ({a.per_folder} per folder of {a.datasets})")
     failed = False
     for method in a.methods.split(","):
-        scores = [(psnr(clearwater.enhance(x, method=method), clearwater.enhance(x, method=method, reference=True)), name)
-                  for name, x in cases]
+        scores = [
+            (psnr(clearwater.enhance(x, method=method), clearwater.enhance(x, method=method, reference=True)), name)
+            for name, x in cases
+        ]
         values = np.array([s for s, _ in scores])
         low, where = min(scores)
         below = sum(v < 40.0 for v in values)

@@ -41,7 +41,9 @@ def main() -> None:
             cv_r = _median_ms(lambda: cv2.imdecode(data, cv2.IMREAD_COLOR), 5)
             ours_w = _median_ms(lambda: write_image(path, img), 5)
             cv_w = _median_ms(lambda: cv2.imencode(suffix, img), 5)
-            print(f"  {suffix:5s} read {ours_r:7.1f} (opencv {cv_r:7.1f})   write {ours_w:7.1f} (opencv encode {cv_w:7.1f})")
+            print(
+                f"  {suffix:5s} read {ours_r:7.1f} (opencv {cv_r:7.1f})   write {ours_w:7.1f} (opencv encode {cv_w:7.1f})"
+            )
     print("synthetic water, render_underwater, median of 3 (ms)")
     for size in ((640, 480), (1280, 720)):
         clean = builtin_scenes(size)["mine-wall"]

@@ -18,7 +18,9 @@ import numpy as np
 import clearwater
 from clearwater.io.image import read_image
 
-DEFAULT_IMAGE = Path(__file__).resolve().parents[1].parent / "shared" / "datasets" / "uieb_t90_subset" / "raw" / "807.png"
+DEFAULT_IMAGE = (
+    Path(__file__).resolve().parents[1].parent / "shared" / "datasets" / "uieb_t90_subset" / "raw" / "807.png"
+)
 
 
 def main() -> None:

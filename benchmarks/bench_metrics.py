@@ -26,7 +26,9 @@ import numpy as np
 from clearwater.io import read_image
 from clearwater.metrics import score, uciqe, uiqm
 
-DEFAULT_IMAGE = Path(__file__).resolve().parents[1].parent / "shared" / "datasets" / "uieb_t90_subset" / "raw" / "810.png"
+DEFAULT_IMAGE = (
+    Path(__file__).resolve().parents[1].parent / "shared" / "datasets" / "uieb_t90_subset" / "raw" / "810.png"
+)
 
 
 def _frame(path: Path | None) -> tuple[np.ndarray, str]:

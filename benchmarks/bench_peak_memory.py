@@ -54,7 +54,10 @@ def measure(method: str, reference: bool) -> float:
     side = SIDE_REFERENCE if reference else SIDE_FAST
     out = subprocess.run(
         [sys.executable, "-c", CHILD, method, str(side), "1" if reference else "0"],
-        capture_output=True, text=True, check=True, timeout=900,
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=900,
     )
     return json.loads(out.stdout.strip().splitlines()[-1])["bpp"]
 

@@ -52,7 +52,9 @@ TARGET_RATIO = 20.0
 TARGET_4K_MIB = 150.0
 
 
-def baseline_dcp(rgb: np.ndarray, *, patch: int = 15, omega: float = 0.95, t0: float = 0.1, radius: int = 60, eps: float = 1e-4) -> np.ndarray:
+def baseline_dcp(
+    rgb: np.ndarray, *, patch: int = 15, omega: float = 0.95, t0: float = 0.1, radius: int = 60, eps: float = 1e-4
+) -> np.ndarray:
     """He et al.'s DCP written carefully with OpenCV and numpy, at full resolution."""
     img = rgb.astype(np.float32) * np.float32(1.0 / 255.0)
     kernel = cv2.getStructuringElement(cv2.MORPH_RECT, (patch, patch))
@@ -124,7 +126,9 @@ print(json.dumps({"base_mib": base, "peak_mib": first, "reset": ok,
 
 
 def memory_per_4k_frame(threads: int) -> dict:
-    res = subprocess.run([sys.executable, "-c", _MEMORY_CHILD, str(threads)], capture_output=True, text=True, check=True)
+    res = subprocess.run(
+        [sys.executable, "-c", _MEMORY_CHILD, str(threads)], capture_output=True, text=True, check=True
+    )
     data = json.loads(res.stdout.strip().splitlines()[-1])
     data["added_mib"] = data["peak_mib"] - data["base_mib"]
     return data
@@ -144,7 +148,9 @@ def main() -> int:
     t1080s = time_method("rajesh2019", f1080, frames=args.frames, warmup=3, stream=True)
     t4k = time_method("rajesh2019", f4k, frames=max(5, args.frames // 3), warmup=2)
     t600 = time_method("rajesh2019", synthetic_frame(600, 400), frames=args.frames, warmup=3)
-    flight = time_method_in_flight("rajesh2019", f1080, frames=args.frames, warmup=2, workers=used) if used >= 2 else None
+    flight = (
+        time_method_in_flight("rajesh2019", f1080, frames=args.frames, warmup=2, workers=used) if used >= 2 else None
+    )
     alt = time_interleaved(f1080, rounds=max(3, args.frames // 5))
     base, base_cpu = alt["base"], alt["base_cpu"]
     mem = memory_per_4k_frame(used)
@@ -153,11 +159,21 @@ def main() -> int:
     ratio_cpu = base_cpu / alt["fast_cpu"]
     rows.append(("rajesh2019 600x400", r600, "ms", None, t600["cpu_ms_per_frame"]))
     rows.append(("rajesh2019 1920x1080", r1080, "ms", TARGET_1080P_MS, t1080["cpu_ms_per_frame"]))
-    rows.append(("  1080p, a stream's estimate + render", t1080s["ms_per_frame"], "ms", None, t1080s["cpu_ms_per_frame"]))
+    rows.append(
+        ("  1080p, a stream's estimate + render", t1080s["ms_per_frame"], "ms", None, t1080s["cpu_ms_per_frame"])
+    )
     rows.append(("rajesh2019 3840x2160", r4k, "ms", TARGET_4K_MS, t4k["cpu_ms_per_frame"]))
     if flight is not None:
         # throughput, not latency: wall time / frames with `used` frames in flight
-        rows.append((f"  1080p, {used} frames in flight: ms/frame", flight["ms_per_frame"], "ms", None, flight["cpu_ms_per_frame"]))
+        rows.append(
+            (
+                f"  1080p, {used} frames in flight: ms/frame",
+                flight["ms_per_frame"],
+                "ms",
+                None,
+                flight["cpu_ms_per_frame"],
+            )
+        )
         rows.append(("  1080p, in flight: latency of one frame", flight["latency_ms"], "ms", None, None))
     rows.append(("baseline OpenCV+numpy DCP 1920x1080", base, "ms", None, base_cpu))
     rows.append(("  rajesh2019 1080p, alternated with it", alt["fast"], "ms", None, alt["fast_cpu"]))
@@ -165,8 +181,10 @@ def main() -> int:
     rows.append(("peak memory added per 4K frame (first)", mem["added_mib"], "MiB", TARGET_4K_MIB, None))
     rows.append(("  later 4K frames (buffers reused)", mem["steady_added_mib"], "MiB", None, None))
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    print(f"clearwater pipeline benchmark: {used} thread(s), cpu_count={os.cpu_count()}, "
-          f"load average {load:.1f}, numpy {np.__version__}, OpenCV {cv2.__version__}")
+    print(
+        f"clearwater pipeline benchmark: {used} thread(s), cpu_count={os.cpu_count()}, "
+        f"load average {load:.1f}, numpy {np.__version__}, OpenCV {cv2.__version__}"
+    )
     print("value: median wall time (the target's measure); cpu: median process CPU time, all threads")
     print(f"{'measure':<40} {'value':>10}  {'unit':<4} {'target':>10}  ok   {'cpu':>10}")
     all_ok = True
@@ -183,13 +201,29 @@ def main() -> int:
     if not mem.get("reset"):
         print("note: peak RSS mark could not be reset; memory figure is an upper bound")
     if args.json:
-        print(json.dumps({"threads": used, "load_average": load, "ms_600x400": r600, "ms_1080p": r1080, "ms_4k": r4k,
-                          "cpu_ms_1080p": t1080["cpu_ms_per_frame"], "stream_ms_1080p": t1080s["ms_per_frame"],
-                          "in_flight_ms_per_frame_1080p": None if flight is None else flight["ms_per_frame"],
-                          "in_flight_latency_ms_1080p": None if flight is None else flight["latency_ms"], "cpu_ms_4k": t4k["cpu_ms_per_frame"],
-                          "baseline_ms_1080p": base, "baseline_cpu_ms_1080p": base_cpu,
-                          "alternated_ms_1080p": alt["fast"], "ratio": ratio,
-                          "ratio_cpu": ratio_cpu, "mem_added_4k_mib": mem["added_mib"], "all_targets_met": all_ok}))
+        print(
+            json.dumps(
+                {
+                    "threads": used,
+                    "load_average": load,
+                    "ms_600x400": r600,
+                    "ms_1080p": r1080,
+                    "ms_4k": r4k,
+                    "cpu_ms_1080p": t1080["cpu_ms_per_frame"],
+                    "stream_ms_1080p": t1080s["ms_per_frame"],
+                    "in_flight_ms_per_frame_1080p": None if flight is None else flight["ms_per_frame"],
+                    "in_flight_latency_ms_1080p": None if flight is None else flight["latency_ms"],
+                    "cpu_ms_4k": t4k["cpu_ms_per_frame"],
+                    "baseline_ms_1080p": base,
+                    "baseline_cpu_ms_1080p": base_cpu,
+                    "alternated_ms_1080p": alt["fast"],
+                    "ratio": ratio,
+                    "ratio_cpu": ratio_cpu,
+                    "mem_added_4k_mib": mem["added_mib"],
+                    "all_targets_met": all_ok,
+                }
+            )
+        )
     return 0
 
 

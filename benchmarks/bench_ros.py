@@ -126,8 +126,9 @@ def bench_node(frames: int, methods: list[str], rounds: int = 2) -> None:
     home = tempfile.mkdtemp(prefix="bench_ros_")
     env = dict(os.environ, ROS_MASTER_URI=f"http://127.0.0.1:{port}", ROS_IP="127.0.0.1", ROS_HOME=home)
     os.environ.update({k: env[k] for k in ("ROS_MASTER_URI", "ROS_IP", "ROS_HOME")})
-    master = subprocess.Popen(["rosmaster", "--core", "-p", str(port)], env=env, stdout=subprocess.DEVNULL,
-                              stderr=subprocess.DEVNULL)
+    master = subprocess.Popen(
+        ["rosmaster", "--core", "-p", str(port)], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+    )
     procs = [master]
     try:
         time.sleep(1.0)
@@ -174,15 +175,31 @@ def bench_node(frames: int, methods: list[str], rounds: int = 2) -> None:
             med = statistics.median(rtts) * 1000
             cpu = (cpu1 - cpu0) * 1000 / frames if cpu0 is not None and cpu1 is not None else None
             cpu_text = f"  node CPU {cpu:5.1f} ms/frame" if cpu is not None else ""
-            print(f"  {label:44s} median {med:6.1f} ms  p90 {np.percentile(rtts, 90) * 1000:6.1f} ms{cpu_text}"
-                  f"  ({len(rtts)} frames)")
+            print(
+                f"  {label:44s} median {med:6.1f} ms  p90 {np.percentile(rtts, 90) * 1000:6.1f} ms{cpu_text}"
+                f"  ({len(rtts)} frames)"
+            )
             return med, cpu
 
-        print(f"node round trip, 1920x1080 bgr8 over loopback, {frames} frames one at a time, "
-              f"{rounds} rounds (best median kept: the machine is shared):")
+        print(
+            f"node round trip, 1920x1080 bgr8 over loopback, {frames} frames one at a time, "
+            f"{rounds} rounds (best median kept: the machine is shared):"
+        )
         configs = [("copy-only node (floor)", [sys.executable, "-c", COPY_NODE, "__ns:=/bench", "__name:=copy"])]
-        configs += [(f"clearwater-ros1 _method:={m}", [sys.executable, "-m", "clearwater.ros.ros1_node", "__ns:=/bench",
-                                                       "__name:=clearwater", f"_method:={m}"]) for m in methods]
+        configs += [
+            (
+                f"clearwater-ros1 _method:={m}",
+                [
+                    sys.executable,
+                    "-m",
+                    "clearwater.ros.ros1_node",
+                    "__ns:=/bench",
+                    "__name:=clearwater",
+                    f"_method:={m}",
+                ],
+            )
+            for m in methods
+        ]
         best: dict[str, float] = {}
         best_cpu: dict[str, float] = {}
         for _ in range(rounds):
@@ -243,8 +260,9 @@ def bench_bag(frames: int, methods: list[str]) -> None:
             for i in range(frames):
                 stamp = T["builtin_interfaces/msg/Time"](sec=i // 30, nanosec=(i % 30) * 33_333_333)
                 hdr = T["std_msgs/msg/Header"](seq=i, stamp=stamp, frame_id="cam")
-                msg = T["sensor_msgs/msg/Image"](header=hdr, height=720, width=1280, encoding="bgr8", is_bigendian=0,
-                                                 step=3840, data=data)
+                msg = T["sensor_msgs/msg/Image"](
+                    header=hdr, height=720, width=1280, encoding="bgr8", is_bigendian=0, step=3840, data=data
+                )
                 w.write(conn, (i + 1) * 33_333_333, ts.serialize_ros1(msg, "sensor_msgs/msg/Image"))
         print(f"clearwater bag (process_bag), ROS 1 bag of {frames} 1280x720 bgr8 Image messages:")
         for m in methods:

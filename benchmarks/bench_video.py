@@ -44,12 +44,16 @@ def bench_speed(video: Path, method: str) -> None:
         size = out.stat().st_size
     cores = len(os.sched_getaffinity(0))
     load = os.getloadavg()[0]
-    print(f"video  {method:>12}: {r.frames} frames, {r.duration:.2f} s of video in {r.seconds:.2f} s: "
-          f"{r.frames / r.seconds:.1f} fps, {r.speed:.2f}x real time (target >= 2), audio {r.audio}, "
-          f"{size / 1e6:.1f} MB, flicker {r.flicker:.3f}")
-    print(f"video  {method:>12}: CPU {cpu / r.frames * 1e3:.1f} ms a frame over all threads; on {cores} idle cores "
-          f"that bounds the speed at {cores * r.frames / cpu * r.duration / r.frames:.2f}x real time "
-          f"(load average during the run: {load:.1f})")
+    print(
+        f"video  {method:>12}: {r.frames} frames, {r.duration:.2f} s of video in {r.seconds:.2f} s: "
+        f"{r.frames / r.seconds:.1f} fps, {r.speed:.2f}x real time (target >= 2), audio {r.audio}, "
+        f"{size / 1e6:.1f} MB, flicker {r.flicker:.3f}"
+    )
+    print(
+        f"video  {method:>12}: CPU {cpu / r.frames * 1e3:.1f} ms a frame over all threads; on {cores} idle cores "
+        f"that bounds the speed at {cores * r.frames / cpu * r.duration / r.frames:.2f}x real time "
+        f"(load average during the run: {load:.1f})"
+    )
     del warm
 
 
@@ -74,8 +78,10 @@ def bench_flicker(video: Path, methods: list[str], time_constant: float) -> None
         on, cuts = flicker_of(video, method, True, time_constant)
         off, _ = flicker_of(video, method, False, time_constant)
         verdict = "ok" if on <= 0.5 * off else "NOT halved"
-        print(f"flicker {method:>12}: smoothing on {on:.3f}, off {off:.3f}, ratio {on / off:.3f} "
-              f"(target <= 0.5: {verdict}; tau {time_constant} s, {cuts} scene cuts)")
+        print(
+            f"flicker {method:>12}: smoothing on {on:.3f}, off {off:.3f}, ratio {on / off:.3f} "
+            f"(target <= 0.5: {verdict}; tau {time_constant} s, {cuts} scene cuts)"
+        )
 
 
 def bench_live(video: Path, method: str, seconds: float) -> None:
@@ -97,13 +103,17 @@ def bench_live(video: Path, method: str, seconds: float) -> None:
     waits = sorted(a - b for a, b in zip(lat, proc))
     q = lambda xs, p: sorted(xs)[min(len(xs) - 1, int(p * len(xs)))] * 1e3  # noqa: E731
     frame_ms = 1e3 / 29.97
-    print(f"live   {method:>12}: {stats['size'][0]}x{stats['size'][1]}, input {stats['input_fps']:.1f} fps, "
-          f"output {stats['output_fps']:.1f} fps, {live.captured - captured0} in / {live.published - published0} out / "
-          f"{live.input.dropped - dropped0} dropped in {seconds:.0f} s")
-    print(f"live   {method:>12}: latency median {statistics.median(lat) * 1e3:.1f} ms (p95 {q(lat, 0.95):.1f}), "
-          f"processing median {statistics.median(proc) * 1e3:.1f} ms, beyond processing median "
-          f"{statistics.median(waits) * 1e3:.2f} ms (p95 {q(waits, 0.95):.2f}, max {waits[-1] * 1e3:.2f}; "
-          f"target <= one frame = {frame_ms:.1f} ms)")
+    print(
+        f"live   {method:>12}: {stats['size'][0]}x{stats['size'][1]}, input {stats['input_fps']:.1f} fps, "
+        f"output {stats['output_fps']:.1f} fps, {live.captured - captured0} in / {live.published - published0} out / "
+        f"{live.input.dropped - dropped0} dropped in {seconds:.0f} s"
+    )
+    print(
+        f"live   {method:>12}: latency median {statistics.median(lat) * 1e3:.1f} ms (p95 {q(lat, 0.95):.1f}), "
+        f"processing median {statistics.median(proc) * 1e3:.1f} ms, beyond processing median "
+        f"{statistics.median(waits) * 1e3:.2f} ms (p95 {q(waits, 0.95):.2f}, max {waits[-1] * 1e3:.2f}; "
+        f"target <= one frame = {frame_ms:.1f} ms)"
+    )
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -32,7 +32,12 @@ HERE = Path(__file__).resolve().parent
 
 #: The figures of bench_pipeline.py's JSON that the comparison reports (all in ms).
 PIPELINE_KEYS = (
-    "ms_600x400", "ms_1080p", "stream_ms_1080p", "ms_4k", "in_flight_ms_per_frame_1080p", "alternated_ms_1080p",
+    "ms_600x400",
+    "ms_1080p",
+    "stream_ms_1080p",
+    "ms_4k",
+    "in_flight_ms_per_frame_1080p",
+    "alternated_ms_1080p",
 )
 
 
@@ -53,11 +58,30 @@ def commands(args: argparse.Namespace) -> dict[str, list[str]]:
     """Figure name -> argv (after the interpreter)."""
     out = {}
     for m in args.methods.split(","):
-        out[f"speed {m} {args.size}"] = ["-m", "clearwater", "speed", "--method", m, "--size", args.size, "--frames",
-                                         str(args.frames), "--threads", str(args.threads), "--format", "json"]
+        out[f"speed {m} {args.size}"] = [
+            "-m",
+            "clearwater",
+            "speed",
+            "--method",
+            m,
+            "--size",
+            args.size,
+            "--frames",
+            str(args.frames),
+            "--threads",
+            str(args.threads),
+            "--format",
+            "json",
+        ]
     if not args.no_pipeline:
-        out["bench_pipeline"] = [str(HERE / "bench_pipeline.py"), "--threads", str(args.threads),
-                                 "--frames", str(args.pipeline_frames), "--json"]
+        out["bench_pipeline"] = [
+            str(HERE / "bench_pipeline.py"),
+            "--threads",
+            str(args.threads),
+            "--frames",
+            str(args.pipeline_frames),
+            "--json",
+        ]
     return out
 
 
@@ -90,8 +114,11 @@ def main() -> int:
         for name, argv in cmds.items():
             for tree in order:
                 data = run_json(trees[tree], argv)
-                found = {name: data["ms_per_frame"]} if "ms_per_frame" in data else \
-                    {f"pipeline {k}": data[k] for k in PIPELINE_KEYS if data.get(k) is not None}
+                found = (
+                    {name: data["ms_per_frame"]}
+                    if "ms_per_frame" in data
+                    else {f"pipeline {k}": data[k] for k in PIPELINE_KEYS if data.get(k) is not None}
+                )
                 for key, value in found.items():
                     figures.setdefault(key, {"old": [], "new": []})[tree].append(float(value))
         print(f"round {r + 1}/{args.rounds} done", file=sys.stderr, flush=True)

@@ -70,8 +70,15 @@ def _write_camera_bag(path: Path, kind: str, streams: dict) -> None:
                 if msgtype.endswith("CompressedImage"):
                     msg = T[msgtype](header=hdr, format="png", data=cv2.imencode(".png", f[:, :, ::-1])[1].reshape(-1))
                 else:
-                    msg = T[msgtype](header=hdr, height=f.shape[0], width=f.shape[1], encoding="bgr8", is_bigendian=0,
-                                     step=f.shape[1] * 3, data=np.ascontiguousarray(f[:, :, ::-1]).reshape(-1))
+                    msg = T[msgtype](
+                        header=hdr,
+                        height=f.shape[0],
+                        width=f.shape[1],
+                        encoding="bgr8",
+                        is_bigendian=0,
+                        step=f.shape[1] * 3,
+                        data=np.ascontiguousarray(f[:, :, ::-1]).reshape(-1),
+                    )
                 writer.write(conn, t_ns + 7_000, ser(msg, msgtype))
                 if k == 0:
                     text = T["std_msgs/msg/String"](data=f"frame {i}")

@@ -58,8 +58,9 @@ def _env(**extra: str) -> dict[str, str]:
 
 
 def _probe(method: str, env: dict[str, str], prefix: list[str] | None = None) -> dict:
-    proc = subprocess.run([*(prefix or []), sys.executable, "-c", PROBE, method], env=env, capture_output=True,
-                          text=True, timeout=600)
+    proc = subprocess.run(
+        [*(prefix or []), sys.executable, "-c", PROBE, method], env=env, capture_output=True, text=True, timeout=600
+    )
     assert proc.returncode == 0, proc.stderr
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
@@ -73,8 +74,11 @@ def _read_only(folder: Path) -> list[str]:
             p.chmod(p.stat().st_mode & ~(stat.S_IWUSR | stat.S_IWGRP | stat.S_IWOTH))
         return []
     script = 'mount --bind -o ro "$0" "$0" && exec "$@"'
-    if shutil.which("unshare") is None or subprocess.run(["unshare", "-m", "sh", "-c", script, str(folder), "true"],
-                                                         capture_output=True).returncode != 0:
+    if (
+        shutil.which("unshare") is None
+        or subprocess.run(["unshare", "-m", "sh", "-c", script, str(folder), "true"], capture_output=True).returncode
+        != 0
+    ):
         pytest.skip("running as root without mount namespaces: cannot make a read-only folder")
     return ["unshare", "-m", "sh", "-c", script, str(folder)]
 
@@ -99,8 +103,22 @@ def test_read_only_install_compiles_into_the_user_cache_folder(read_only_install
     import numpy as np
 
     cv2.imwrite(str(tmp_path / "one.png"), np.random.default_rng(0).integers(0, 256, (48, 64, 3), dtype=np.uint8))
-    first = subprocess.run([*prefix, sys.executable, "-m", "clearwater", "enhance", str(tmp_path / "one.png"), "-o",
-                            str(tmp_path / "out")], env=env, capture_output=True, text=True, timeout=600)
+    first = subprocess.run(
+        [
+            *prefix,
+            sys.executable,
+            "-m",
+            "clearwater",
+            "enhance",
+            str(tmp_path / "one.png"),
+            "-o",
+            str(tmp_path / "out"),
+        ],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert first.returncode == 0, first.stderr
     assert "compiling clearwater kernels (first run only" in first.stderr
     assert (tmp_path / "out" / "one.png").is_file()
@@ -118,8 +136,13 @@ def test_a_numba_cache_dir_set_by_the_user_is_kept(read_only_install, tmp_path):
     site, prefix = read_only_install
     mine = tmp_path / "mine"
     code = "import clearwater, numba, os; print(numba.config.CACHE_DIR); print(os.environ['NUMBA_CACHE_DIR'])"
-    proc = subprocess.run([*prefix, sys.executable, "-c", code], capture_output=True, text=True, check=True,
-                          env=_env(PYTHONPATH=str(site), NUMBA_CACHE_DIR=str(mine), XDG_CACHE_HOME=str(tmp_path / "x")))
+    proc = subprocess.run(
+        [*prefix, sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        check=True,
+        env=_env(PYTHONPATH=str(site), NUMBA_CACHE_DIR=str(mine), XDG_CACHE_HOME=str(tmp_path / "x")),
+    )
     assert proc.stdout.split() == [str(mine), str(mine)]
 
 
@@ -127,8 +150,13 @@ def test_a_writable_package_keeps_numba_s_own_cache_beside_the_sources(tmp_path)
     site = tmp_path / "site"
     shutil.copytree(PACKAGE, site / "clearwater", ignore=shutil.ignore_patterns("__pycache__"))
     code = "import clearwater, numba; from clearwater import _jit; print(repr(numba.config.CACHE_DIR), _jit.configure_cache())"
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
-                          env=_env(PYTHONPATH=str(site), XDG_CACHE_HOME=str(tmp_path / "x")))
+    proc = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        check=True,
+        env=_env(PYTHONPATH=str(site), XDG_CACHE_HOME=str(tmp_path / "x")),
+    )
     assert proc.stdout.split() == ["''", "None"]
 
 
@@ -136,8 +164,13 @@ def test_a_writable_package_keeps_numba_s_own_cache_beside_the_sources(tmp_path)
 def test_warmup_fills_the_cache_so_that_the_next_process_compiles_nothing(tmp_path):
     cache = tmp_path / "numba"
     env = _env(NUMBA_CACHE_DIR=str(cache))
-    warm = subprocess.run([sys.executable, "-m", "clearwater", "warmup", "--method", "clearwater"], env=env,
-                          capture_output=True, text=True, timeout=600)
+    warm = subprocess.run(
+        [sys.executable, "-m", "clearwater", "warmup", "--method", "clearwater"],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert warm.returncode == 0, warm.stderr
     assert "compiling clearwater kernels (first run only" in warm.stderr
     assert "clearwater: compiled" in warm.stdout
@@ -146,16 +179,26 @@ def test_warmup_fills_the_cache_so_that_the_next_process_compiles_nothing(tmp_pa
     assert after["compiled"] == 0 and after["cache_misses"] == 0, after
     assert after["cache_hits"] > 0, after
     # and a second warmup says that everything came from the cache, without the line
-    again = subprocess.run([sys.executable, "-m", "clearwater", "warmup", "--method", "clearwater"], env=env,
-                           capture_output=True, text=True, timeout=600)
+    again = subprocess.run(
+        [sys.executable, "-m", "clearwater", "warmup", "--method", "clearwater"],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert again.returncode == 0, again.stderr
     assert "clearwater: nothing to compile" in again.stdout
     assert "compiling" not in again.stderr
 
 
 def test_warmup_refuses_an_unknown_method_in_one_line(tmp_path):
-    proc = subprocess.run([sys.executable, "-m", "clearwater", "warmup", "--method", "rajesh2091"],
-                          env=_env(NUMBA_CACHE_DIR=str(tmp_path / "numba")), capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [sys.executable, "-m", "clearwater", "warmup", "--method", "rajesh2091"],
+        env=_env(NUMBA_CACHE_DIR=str(tmp_path / "numba")),
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and "unknown method 'rajesh2091'" in lines[0] and "rajesh2019" in lines[0], proc.stderr

@@ -39,8 +39,21 @@ def wheel(tmp_path_factory) -> Path:
         pytest.skip("make is not installed")
     dist = tmp_path_factory.mktemp("dist")
     # the Makefile's own recipe, with this interpreter (its environment is already installed)
-    subprocess.run(["make", "--no-print-directory", "-o", ".venv/.installed", "dist", f"DIST={dist}",
-                    f"BIN={Path(sys.executable).parent}"], cwd=ROOT, check=True, capture_output=True, timeout=300)
+    subprocess.run(
+        [
+            "make",
+            "--no-print-directory",
+            "-o",
+            ".venv/.installed",
+            "dist",
+            f"DIST={dist}",
+            f"BIN={Path(sys.executable).parent}",
+        ],
+        cwd=ROOT,
+        check=True,
+        capture_output=True,
+        timeout=300,
+    )
     wheels = list(dist.glob("clearwater-*.whl"))
     assert len(wheels) == 1, f"expected one wheel in {dist}, found {wheels}"
     return wheels[0]
@@ -69,10 +82,31 @@ def installed(wheel, tmp_path_factory) -> Path:
     env = tmp_path_factory.mktemp("venv")
     venv.create(env, with_pip=False)
     python = env / "bin" / "python"
-    subprocess.run([sys.executable, "-m", "pip", "--python", str(python), "install", "--quiet", "--no-deps",
-                    "--no-index", str(wheel)], check=True, capture_output=True, timeout=300)
-    site = Path(subprocess.run([str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
-                               check=True, capture_output=True, text=True).stdout.strip())
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "--python",
+            str(python),
+            "install",
+            "--quiet",
+            "--no-deps",
+            "--no-index",
+            str(wheel),
+        ],
+        check=True,
+        capture_output=True,
+        timeout=300,
+    )
+    site = Path(
+        subprocess.run(
+            [str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+            check=True,
+            capture_output=True,
+            text=True,
+        ).stdout.strip()
+    )
     deps = {sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]}
     (site / "outer_environment.pth").write_text("".join(f"{d}\n" for d in sorted(deps)))
     return env
@@ -80,17 +114,25 @@ def installed(wheel, tmp_path_factory) -> Path:
 
 def _run(env: Path, *args: str, cwd: Path) -> subprocess.CompletedProcess:
     clean = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "NUMBA_CACHE_DIR", "VIRTUAL_ENV")}
-    proc = subprocess.run([str(env / "bin" / "clearwater"), *args], cwd=cwd, env=clean, capture_output=True,
-                          text=True, timeout=600)
-    assert proc.returncode == 0, f"clearwater {' '.join(args)} failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}"
+    proc = subprocess.run(
+        [str(env / "bin" / "clearwater"), *args], cwd=cwd, env=clean, capture_output=True, text=True, timeout=600
+    )
+    assert proc.returncode == 0, (
+        f"clearwater {' '.join(args)} failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}"
+    )
     return proc
 
 
 @pytest.mark.slow
 def test_installed_wheel_imports_clearwater_from_the_new_environment(installed, tmp_path):
-    proc = subprocess.run([str(installed / "bin" / "python"), "-c", "import clearwater; print(clearwater.__file__)"],
-                          cwd=tmp_path, capture_output=True, text=True, check=True,
-                          env={k: v for k, v in os.environ.items() if k != "PYTHONPATH"})
+    proc = subprocess.run(
+        [str(installed / "bin" / "python"), "-c", "import clearwater; print(clearwater.__file__)"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        check=True,
+        env={k: v for k, v in os.environ.items() if k != "PYTHONPATH"},
+    )
     where = Path(proc.stdout.strip()).resolve()
     assert where.is_relative_to(installed.resolve()), f"clearwater came from {where}, not from {installed}"
 
@@ -103,8 +145,16 @@ def test_installed_wheel_runs_enhance_demo_and_bag(installed, tmp_path, camera_b
     _run(installed, "enhance", str(tmp_path / "one.png"), "-o", str(tmp_path / "out"), cwd=tmp_path)
     assert (tmp_path / "out" / "one.png").is_file()
     # the learned method reads its weights, package data, from the installed wheel
-    _run(installed, "enhance", str(tmp_path / "one.png"), "-o", str(tmp_path / "net"), "--method", "clearwater-net",
-         cwd=tmp_path)
+    _run(
+        installed,
+        "enhance",
+        str(tmp_path / "one.png"),
+        "-o",
+        str(tmp_path / "net"),
+        "--method",
+        "clearwater-net",
+        cwd=tmp_path,
+    )
     assert (tmp_path / "net" / "one.png").is_file()
 
     _run(installed, "demo", "-o", str(tmp_path / "demo"), "--size", "64x48", "--method", "gray-world", cwd=tmp_path)

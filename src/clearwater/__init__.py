@@ -15,7 +15,14 @@ from .api import DEFAULT_METHOD, enhance, methods
 from .io import ImageMeta, ImageReadError, ImageWriteError, read_image, read_image_with_meta, write_image
 
 __all__ = [
-    "enhance", "methods", "DEFAULT_METHOD",
-    "read_image", "read_image_with_meta", "write_image", "ImageMeta", "ImageReadError", "ImageWriteError",
+    "enhance",
+    "methods",
+    "DEFAULT_METHOD",
+    "read_image",
+    "read_image_with_meta",
+    "write_image",
+    "ImageMeta",
+    "ImageReadError",
+    "ImageWriteError",
 ]
 __version__ = "0.1.0"

@@ -23,9 +23,17 @@ from typing import Callable, Iterator, Sequence
 
 import numpy as np
 
-__all__ = ["user_cache_dir", "configure_cache", "cache_dir", "announce_compiles", "compile_count", "compiling",
-           "warmup",
-           "WarmupResult", "WARMUP_SIZES"]
+__all__ = [
+    "user_cache_dir",
+    "configure_cache",
+    "cache_dir",
+    "announce_compiles",
+    "compile_count",
+    "compiling",
+    "warmup",
+    "WarmupResult",
+    "WARMUP_SIZES",
+]
 
 _PACKAGE = Path(__file__).resolve().parent
 
@@ -138,8 +146,10 @@ def announce_compiles(write: Callable[[str], None] | None = None) -> None:
     turn this on; the library stays quiet unless asked."""
     global _write
     if write is None:
+
         def write(line: str) -> None:
             print(line, file=sys.stderr, flush=True)
+
     with _lock:
         _write = write
     _install_listener()
@@ -195,8 +205,12 @@ class WarmupResult:
     seconds: float
 
 
-def warmup(methods: Sequence[str], *, sizes: Sequence[tuple[int, int]] = WARMUP_SIZES,
-           progress: Callable[[str], None] | None = None) -> list[WarmupResult]:
+def warmup(
+    methods: Sequence[str],
+    *,
+    sizes: Sequence[tuple[int, int]] = WARMUP_SIZES,
+    progress: Callable[[str], None] | None = None,
+) -> list[WarmupResult]:
     """Compile (or load from the cache) the kernels of ``methods``: each runs once as
     :func:`clearwater.enhance` runs it and twice as a stream (video, live, ROS, bags)
     runs it, at each of ``sizes``. Unknown names raise ValueError before anything runs."""

@@ -9,7 +9,14 @@ from concurrent.futures import ThreadPoolExecutor
 
 import cv2
 
-__all__ = ["set_threads", "get_threads", "helper_pool", "on_one_thread", "prefer_passive_omp_wait", "prefer_wide_vectors"]
+__all__ = [
+    "set_threads",
+    "get_threads",
+    "helper_pool",
+    "on_one_thread",
+    "prefer_passive_omp_wait",
+    "prefer_wide_vectors",
+]
 
 
 def prefer_passive_omp_wait() -> None:

@@ -18,7 +18,14 @@ import numpy as np
 
 from .methods import get_method
 
-__all__ = ["synthetic_frame", "time_method", "time_method_in_flight", "peak_rss_mib", "current_rss_mib", "reset_peak_rss"]
+__all__ = [
+    "synthetic_frame",
+    "time_method",
+    "time_method_in_flight",
+    "peak_rss_mib",
+    "current_rss_mib",
+    "reset_peak_rss",
+]
 
 
 def synthetic_frame(width: int, height: int, *, seed: int = 0) -> np.ndarray:
@@ -72,7 +79,12 @@ def peak_rss_mib() -> float:
 
 
 def time_method(
-    method: str, frame: np.ndarray, *, frames: int = 20, warmup: int = 2, params: dict[str, Any] | None = None,
+    method: str,
+    frame: np.ndarray,
+    *,
+    frames: int = 20,
+    warmup: int = 2,
+    params: dict[str, Any] | None = None,
     stream: bool = False,
 ) -> dict[str, float]:
     """Median milliseconds per frame of the method's fast path on ``frame`` (uint8 RGB).
@@ -113,7 +125,12 @@ def time_method(
 
 
 def time_method_in_flight(
-    method: str, frame: np.ndarray, *, frames: int = 20, warmup: int = 2, workers: int = 2,
+    method: str,
+    frame: np.ndarray,
+    *,
+    frames: int = 20,
+    warmup: int = 2,
+    workers: int = 2,
     params: dict[str, Any] | None = None,
 ) -> dict[str, float]:
     """Throughput with ``workers`` frames in flight: each worker thread runs whole frames

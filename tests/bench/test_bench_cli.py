@@ -47,8 +47,17 @@ def bench_run(tmp_path_factory):
 def test_bench_writes_every_file(bench_run):
     _, out, proc, _ = bench_run
     assert proc.returncode == 0, proc.stderr
-    for name in ("results.csv", "summary.csv", "report.html", "timing.csv", "timing.md", "quality_originals.csv",
-                 "quality_originals.md", "quality_enhanced.csv", "quality_enhanced.md"):
+    for name in (
+        "results.csv",
+        "summary.csv",
+        "report.html",
+        "timing.csv",
+        "timing.md",
+        "quality_originals.csv",
+        "quality_originals.md",
+        "quality_enhanced.csv",
+        "quality_enhanced.md",
+    ):
         assert (out / name).is_file(), name
     assert "report:" in proc.stdout and "gray-world" in proc.stdout
 
@@ -89,9 +98,13 @@ def test_second_run_is_served_from_the_cache_and_new_methods_only_run_what_is_ne
 
 def test_bench_rejects_unknown_method_and_output_inside_data(bench_run, tmp_path):
     data, _, _, _ = bench_run
-    proc = subprocess.run(CLI + ["bench", str(data), "--methods", "nope", "-o", str(tmp_path / "o")], capture_output=True, text=True)
+    proc = subprocess.run(
+        CLI + ["bench", str(data), "--methods", "nope", "-o", str(tmp_path / "o")], capture_output=True, text=True
+    )
     assert proc.returncode == 2 and "unknown method 'nope'" in proc.stderr
-    proc = subprocess.run(CLI + ["bench", str(data), "--methods", "identity", "-o", str(data / "out")], capture_output=True, text=True)
+    proc = subprocess.run(
+        CLI + ["bench", str(data), "--methods", "identity", "-o", str(data / "out")], capture_output=True, text=True
+    )
     assert proc.returncode == 2 and "inside the dataset" in proc.stderr
 
 
@@ -109,7 +122,17 @@ def test_report_loads_in_headless_chromium_with_every_image_and_no_console_error
     assert proc.returncode == 0
     errors: list[str] = []
     with sync_api.sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=exe, args=["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update", "--disable-sync", "--no-first-run"])
+        browser = pw.chromium.launch(
+            executable_path=exe,
+            args=[
+                "--no-sandbox",
+                "--disable-gpu",
+                "--disable-background-networking",
+                "--disable-component-update",
+                "--disable-sync",
+                "--no-first-run",
+            ],
+        )
         try:
             page = browser.new_page(viewport={"width": 1400, "height": 1000})
             page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
@@ -117,7 +140,9 @@ def test_report_loads_in_headless_chromium_with_every_image_and_no_console_error
             page.on("requestfailed", lambda r: errors.append(f"failed: {r.url}"))
             page.goto((out / "report.html").as_uri())
             page.wait_for_load_state("load")
-            images = page.evaluate("Array.from(document.images).filter(i => i.getAttribute('src')).map(i => [i.getAttribute('src'), i.complete && i.naturalWidth > 0])")
+            images = page.evaluate(
+                "Array.from(document.images).filter(i => i.getAttribute('src')).map(i => [i.getAttribute('src'), i.complete && i.naturalWidth > 0])"
+            )
             assert len(images) >= 3 * 4  # 3 images x (input, 2 methods, reference)
             broken = [src for src, ok in images if not ok]
             assert not broken, broken

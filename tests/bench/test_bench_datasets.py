@@ -13,7 +13,15 @@ def _img(path, value=100):
     write_image(path, np.full((8, 8, 3), value, np.uint8))
 
 
-@pytest.mark.parametrize("raw,ref,layout", [("raw", "reference", "raw/reference"), ("raw-890", "reference-890", "UIEB"), ("input", "GT", "LSUI"), ("trainA", "trainB", "EUVP paired")])
+@pytest.mark.parametrize(
+    "raw,ref,layout",
+    [
+        ("raw", "reference", "raw/reference"),
+        ("raw-890", "reference-890", "UIEB"),
+        ("input", "GT", "LSUI"),
+        ("trainA", "trainB", "EUVP paired"),
+    ],
+)
 def test_paired_layouts_are_detected_and_paired_by_stem(tmp_path, raw, ref, layout):
     _img(tmp_path / raw / "a.png")
     _img(tmp_path / raw / "b.jpg")
@@ -65,7 +73,11 @@ def test_video_is_sampled_into_consecutive_frame_pairs(datasets, tmp_path):
 
     video = datasets / "video" / "degraded_video.mp4"
     ds = video_dataset(video, tmp_path / "frames", every=10, limit=3)
-    assert ds.layout == "video" and [i.name for i in ds.items] == ["frame_000000.png", "frame_000010.png", "frame_000020.png"]
+    assert ds.layout == "video" and [i.name for i in ds.items] == [
+        "frame_000000.png",
+        "frame_000010.png",
+        "frame_000020.png",
+    ]
     assert all(i.pair is not None and i.pair.is_file() for i in ds.items)
     # frames are reused on a second call (no second decode)
     stamp = ds.items[0].path.stat().st_mtime_ns

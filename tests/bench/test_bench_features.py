@@ -5,7 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from clearwater.bench.features import consecutive_matches, count_homography_inliers, detectors_available, feature_matches, synthetic_view
+from clearwater.bench.features import (
+    consecutive_matches,
+    count_homography_inliers,
+    detectors_available,
+    feature_matches,
+    synthetic_view,
+)
 
 
 def _texture(seed=0, size=(240, 320)):

@@ -30,7 +30,9 @@ def test_scene_folds_keep_a_scene_in_one_fold_and_balance_the_rest():
     assert list(fold) == sorted(fold)  # contiguous blocks in the order given
 
 
-@pytest.mark.parametrize(("kwargs", "match"), [({"k": 1}, "k must be an integer"), ({"k": 3, "order": [0]}, "order must have")])
+@pytest.mark.parametrize(
+    ("kwargs", "match"), [({"k": 1}, "k must be an integer"), ({"k": 3, "order": [0]}, "order must have")]
+)
 def test_scene_folds_reject_bad_parameters(kwargs, match):
     images = [_scene(i) for i in range(4)]
     with pytest.raises(ValueError, match=match):

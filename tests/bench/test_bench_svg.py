@@ -14,8 +14,11 @@ def _x_tick_labels(svg: str) -> list[float]:
 
 def test_log_axis_within_one_decade_still_has_several_labelled_ticks():
     # speeds of 25..700 ms/MP (a real bench run) spanned one power of ten: one label, "100"
-    svg = scatter_svg([("a", 25.0, 14.6), ("b", 220.0, 14.4), ("c", 500.0, 14.9), ("d", 700.0, 15.0)],
-                      x_label="ms per megapixel (log scale)", y_label="mean PSNR")
+    svg = scatter_svg(
+        [("a", 25.0, 14.6), ("b", 220.0, 14.4), ("c", 500.0, 14.9), ("d", 700.0, 15.0)],
+        x_label="ms per megapixel (log scale)",
+        y_label="mean PSNR",
+    )
     ticks = _x_tick_labels(svg)
     assert len(ticks) >= 4, ticks
     assert ticks == sorted(ticks)
@@ -46,7 +49,9 @@ def test_histogram_curves_stay_below_the_title_band():
 def _label_boxes(svg: str) -> list[tuple[float, float, float, float]]:
     """Boxes of the point labels (font-size 9.5), from their anchor and an upper-bound glyph width."""
     boxes = []
-    for x, y, anchor, text in re.findall(r'<text x="([\d.-]+)" y="([\d.-]+)" font-size="9.5" text-anchor="(\w+)"[^>]*>([^<]+)</text>', svg):
+    for x, y, anchor, text in re.findall(
+        r'<text x="([\d.-]+)" y="([\d.-]+)" font-size="9.5" text-anchor="(\w+)"[^>]*>([^<]+)</text>', svg
+    ):
         x, y, w = float(x), float(y), 5.6 * len(text)  # 9.5 px sans-serif: under 5.6 px a glyph
         left = x - w if anchor == "end" else x
         boxes.append((left, y - 9.0, left + w, y + 2.0))
@@ -62,13 +67,15 @@ def test_point_labels_of_a_crowded_plot_do_not_overlap():
     boxes = _label_boxes(svg)
     assert len(boxes) >= 8  # labels that cannot be placed are left to the tooltip, but few
     for i, a in enumerate(boxes):
-        for b in boxes[i + 1:]:
+        for b in boxes[i + 1 :]:
             overlap = min(a[2], b[2]) - max(a[0], b[0]) > 0 and min(a[3], b[3]) - max(a[1], b[1]) > 0
             assert not overlap, (a, b)
     assert svg.count("<title>") == len(pts)  # every point keeps its tooltip
 
 
 def test_point_labels_stay_inside_the_plot():
-    svg = scatter_svg([("a-long-method-name", 1.0, 1.0), ("b-long-method-name", 1000.0, 2.0)], x_label="x", y_label="y", width=640)
+    svg = scatter_svg(
+        [("a-long-method-name", 1.0, 1.0), ("b-long-method-name", 1000.0, 2.0)], x_label="x", y_label="y", width=640
+    )
     for left, top, right, bottom in _label_boxes(svg):
         assert left >= 0 and right <= 640 and top >= 0, (left, right, top)

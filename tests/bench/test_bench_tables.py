@@ -27,7 +27,9 @@ def test_summary_counts_left_out_values_and_matches_numpy():
     assert u["mean"] == 2.0 and math.isclose(u["std"], np.std([1.0, 3.0], ddof=1)) and u["median"] == 2.0
     tables = thesis_tables(list(summary.values()))
     timing = tables["timing"][0]
-    assert timing == [{"dataset": "d", "method": "m", "ms_per_image": 20.0, "median_ms": 20.0, "ms_per_megapixel": 10.0, "images": 3}]
+    assert timing == [
+        {"dataset": "d", "method": "m", "ms_per_image": 20.0, "median_ms": 20.0, "ms_per_megapixel": 10.0, "images": 3}
+    ]
     originals = tables["quality_originals"][0]
     assert originals[0]["uiqm"] == 0.5 and originals[0]["images"] == 1
 

@@ -29,7 +29,9 @@ def test_metric_variant_options_list_their_choices(command):
     assert f"one of {', '.join(UCIQE_VARIANTS)}" in text
 
 
-@pytest.mark.parametrize("command, metavar", [("enhance", "INPUT"), ("metrics", "PATH"), ("bench", "DATASET"), ("synth", "CLEAN")])
+@pytest.mark.parametrize(
+    "command, metavar", [("enhance", "INPUT"), ("metrics", "PATH"), ("bench", "DATASET"), ("synth", "CLEAN")]
+)
 def test_positional_arguments_are_named_in_capitals_as_in_the_readme(command, metavar):
     usage = _help(command).split("Usage:")[1].split("╭")[0]
     assert metavar in usage, usage

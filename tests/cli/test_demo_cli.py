@@ -69,8 +69,16 @@ def test_demo_page_loads_every_image_in_headless_chromium(tmp_path):
     build_demo(tmp_path / "demo", size=(48, 32), methods=("identity",))
     index = tmp_path / "demo" / "index.html"
     n_images = index.read_text().count("<figure")
-    cmd = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", f"--user-data-dir={tmp_path / 'profile'}",
-           "--virtual-time-budget=5000", "--dump-dom", index.as_uri()]
+    cmd = [
+        CHROMIUM,
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        f"--user-data-dir={tmp_path / 'profile'}",
+        "--virtual-time-budget=5000",
+        "--dump-dom",
+        index.as_uri(),
+    ]
     dom = subprocess.run(cmd, capture_output=True, text=True, timeout=120).stdout
     assert f'data-images-loaded="{n_images}"' in dom, dom[:500]
     assert 'data-images-broken="0"' in dom

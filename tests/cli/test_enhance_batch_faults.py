@@ -50,7 +50,10 @@ def test_ctrl_c_stops_a_two_worker_batch_within_a_second_and_exits_130(tmp_path)
     out = tmp_path / "out"
     proc = subprocess.Popen(
         [*CLI, "enhance", str(src), "-o", str(out), "--method", "gray-world", "--workers", "2"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=_default_sigint,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=_default_sigint,
     )
     deadline = time.monotonic() + 120
     while len(_outputs(out)) < 3:
@@ -127,8 +130,12 @@ def test_folder_mode_names_each_skipped_entry(tmp_path):
     os.mkfifo(src / "pipe.png")
     (src / "gone.jpg").symlink_to(tmp_path / "missing.jpg")
     os.mknod(src / "null.png", stat.S_IFCHR | 0o600, os.makedev(1, 3)) if os.geteuid() == 0 else None
-    r = subprocess.run([*CLI, "enhance", str(src), "-o", str(tmp_path / "out"), "--method", "identity"],
-                       capture_output=True, text=True, timeout=120)
+    r = subprocess.run(
+        [*CLI, "enhance", str(src), "-o", str(tmp_path / "out"), "--method", "identity"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert r.returncode == 0, r.stderr
     assert f"skipped: {src / 'pipe.png'}: is a FIFO (named pipe), not a regular file" in r.stderr, r.stderr
     assert f"skipped: {src / 'gone.jpg'}: is a symbolic link to a missing file" in r.stderr, r.stderr
@@ -154,8 +161,9 @@ def test_full_disk_stops_the_batch_with_one_line_naming_the_output_folder(tmp_pa
     for i in range(12):  # 12 noise PNGs of ~57 KB: about four fit
         write_image(src / f"f{i:02d}.png", _img(140, 140, seed=i))
     out = tiny_disk / "out"
-    r = subprocess.run([*CLI, "enhance", str(src), "-o", str(out), "--method", "identity"],
-                       capture_output=True, text=True, timeout=120)
+    r = subprocess.run(
+        [*CLI, "enhance", str(src), "-o", str(out), "--method", "identity"], capture_output=True, text=True, timeout=120
+    )
     assert r.returncode == 1, r.stderr
     lines = [ln for ln in r.stderr.splitlines() if "no space left" in ln.lower()]
     assert len(lines) == 1 and str(out) in lines[0], r.stderr

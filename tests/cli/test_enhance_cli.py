@@ -44,8 +44,11 @@ def test_folder_is_mirrored_bad_files_named_and_exit_1(tree, tmp_path):
     before = {p: p.read_bytes() for p in tree.rglob("*") if p.is_file()}
     r = _run(tree, "-o", out, "--method", "identity")
     assert r.exit_code == 1, r.output
-    for name, why in (("zero.jpg", "is empty (0 bytes)"), ("text.png", "not a recognised image"),
-                      ("cut.jpg", "truncated JPEG")):
+    for name, why in (
+        ("zero.jpg", "is empty (0 bytes)"),
+        ("text.png", "not a recognised image"),
+        ("cut.jpg", "truncated JPEG"),
+    ):
         assert f"failed: {tree / name}: {why}" in r.output
     assert "7 enhanced" in r.output and "3 failed" in r.output
     made = sorted(str(p.relative_to(out)) for p in out.rglob("*") if p.is_file())
@@ -53,8 +56,9 @@ def test_folder_is_mirrored_bad_files_named_and_exit_1(tree, tmp_path):
     # identity: pixels, bit depth, gray and alpha come back as they were
     np.testing.assert_array_equal(read_image(out / "a.png"), read_image(tree / "a.png"))
     assert cv2.imread(str(out / "d16.png"), cv2.IMREAD_UNCHANGED).dtype == np.uint16
-    np.testing.assert_array_equal(cv2.imread(str(out / "d16.png"), cv2.IMREAD_UNCHANGED),
-                                  cv2.imread(str(tree / "d16.png"), cv2.IMREAD_UNCHANGED))
+    np.testing.assert_array_equal(
+        cv2.imread(str(out / "d16.png"), cv2.IMREAD_UNCHANGED), cv2.imread(str(tree / "d16.png"), cv2.IMREAD_UNCHANGED)
+    )
     assert cv2.imread(str(out / "gray.png"), cv2.IMREAD_UNCHANGED).ndim == 2
     _, meta_in = read_image_with_meta(tree / "rgba.png")
     _, meta_out = read_image_with_meta(out / "rgba.png")
@@ -135,7 +139,9 @@ def test_missing_path_empty_folder_and_max_pixels(tmp_path):
     assert r.exit_code == 2 and "folder holds no images" in r.output and "no images to process" in r.output
     big = write_image(tmp_path / "big.png", _img(40, 50))
     r = _run(big, "-o", tmp_path / "out", "--method", "identity", "--max-pixels", "1000")
-    assert r.exit_code == 1 and "40x50" not in r.output and "50x40 = 2,000 pixels is over the limit of 1,000" in r.output
+    assert (
+        r.exit_code == 1 and "40x50" not in r.output and "50x40 = 2,000 pixels is over the limit of 1,000" in r.output
+    )
 
 
 def test_two_inputs_landing_on_one_output_are_refused(tmp_path):

@@ -147,9 +147,15 @@ def _stretch_render(image, stats):
 
 #: A visible, cheap enhancement for the page (test only).
 STRETCH = Method(
-    name="page-stretch", summary="min-max stretch (test only)", citation="-", params=(),
+    name="page-stretch",
+    summary="min-max stretch (test only)",
+    citation="-",
+    params=(),
     render=_stretch_render,
-    estimate=lambda image: {"low": image.reshape(-1, 3).min(0).astype(float), "high": image.reshape(-1, 3).max(0).astype(float)},
+    estimate=lambda image: {
+        "low": image.reshape(-1, 3).min(0).astype(float),
+        "high": image.reshape(-1, 3).max(0).astype(float),
+    },
 )
 
 
@@ -180,11 +186,24 @@ def _devtools_url(proc: subprocess.Popen, deadline: float) -> str:
 
 def _chromium(tmp_path: Path, *args: str) -> subprocess.Popen:
     return subprocess.Popen(
-        [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-         "--disable-component-update", "--disable-sync", "--no-first-run", "--disable-extensions",
-         f"--user-data-dir={tmp_path / 'profile'}", "--remote-debugging-port=0", "--window-size=1200,800", *args,
-         "about:blank"],
-        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+        [
+            CHROMIUM,
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--no-first-run",
+            "--disable-extensions",
+            f"--user-data-dir={tmp_path / 'profile'}",
+            "--remote-debugging-port=0",
+            "--window-size=1200,800",
+            *args,
+            "about:blank",
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
     )
 
 

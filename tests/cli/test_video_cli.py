@@ -45,7 +45,9 @@ def _clip(path: Path, frames: int = 12, rate: int = 12, size=(64, 48), audio: bo
             n = 16000 * frames // rate
             samples = np.zeros((1, n), np.float32)
             for s in range(0, n, 1024):
-                af = av.AudioFrame.from_ndarray(np.ascontiguousarray(samples[:, s:s + 1024]), format="flt", layout="mono")
+                af = av.AudioFrame.from_ndarray(
+                    np.ascontiguousarray(samples[:, s : s + 1024]), format="flt", layout="mono"
+                )
                 af.sample_rate, af.pts = 16000, s
                 out.mux(a.encode(af))
             out.mux(a.encode(None))
@@ -65,7 +67,9 @@ def test_video_command_writes_output_and_prints_flicker(tmp_path):
 def test_video_command_side_by_side_and_no_smoothing(tmp_path):
     src, dst = tmp_path / "in.mp4", tmp_path / "out.mkv"
     _clip(src, audio=False)
-    result = runner.invoke(app, ["video", str(src), "-o", str(dst), "--method", "identity", "--side-by-side", "--no-smoothing"])
+    result = runner.invoke(
+        app, ["video", str(src), "-o", str(dst), "--method", "identity", "--side-by-side", "--no-smoothing"]
+    )
     assert result.exit_code == 0, result.output
     assert "smoothing off" in _text(result)
     assert probe(dst).width == 128
@@ -113,9 +117,22 @@ def _free_port() -> int:
 
 def _start_live(src, port: int, *args: str) -> subprocess.Popen:
     return subprocess.Popen(
-        [sys.executable, "-m", "clearwater", "live", "--source", str(src), "--serve", f"127.0.0.1:{port}",
-         "--method", "identity", *args],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        [
+            sys.executable,
+            "-m",
+            "clearwater",
+            "live",
+            "--source",
+            str(src),
+            "--serve",
+            f"127.0.0.1:{port}",
+            "--method",
+            "identity",
+            *args,
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
     )
 
 
@@ -186,8 +203,12 @@ def test_live_command_names_a_bad_source(tmp_path):
 def test_video_command_killed_midway_leaves_no_file(tmp_path):
     src, dst = tmp_path / "in.mp4", tmp_path / "out.mp4"
     _clip(src, frames=400, rate=25, size=(320, 240), audio=False)
-    proc = subprocess.Popen([sys.executable, "-m", "clearwater", "video", str(src), "-o", str(dst), "--method", "identity"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "clearwater", "video", str(src), "-o", str(dst), "--method", "identity"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         deadline = time.monotonic() + 60
         while time.monotonic() < deadline and not any(".partial" in p.name for p in tmp_path.iterdir()):

@@ -193,8 +193,10 @@ def _decoded(msg) -> np.ndarray:
 def _camera_frames(n: int) -> dict[str, list[np.ndarray]]:
     """Three cameras at different brightness, so a shared smoothing state would show."""
     frames = _frames(n)
-    return {topic: [np.clip(f.astype(int) * (k + 1) // 3 + 20 * k, 0, 255).astype(np.uint8) for f in frames]
-            for k, topic in enumerate(CAMERAS)}
+    return {
+        topic: [np.clip(f.astype(int) * (k + 1) // 3 + 20 * k, 0, 255).astype(np.uint8) for f in frames]
+        for k, topic in enumerate(CAMERAS)
+    }
 
 
 @pytest.mark.parametrize("kind", ["ros2-sqlite3", "ros2-mcap"])
@@ -219,9 +221,11 @@ def test_three_cameras_without_topics_each_smoothed_on_its_own(tmp_path, kind, c
     camera_bag(src, kind, streams)
     method = _stats_method()
     summary = process_bag(src, dst, method=method, time_constant=0.5)
-    expected_names = {"/rov/left/image_raw": "/rov/left/image_enhanced",
-                      "/rov/right/image_raw/compressed": "/rov/right/image_enhanced/compressed",
-                      "/rov/down/image_mono": "/rov/down/image_mono_enhanced"}
+    expected_names = {
+        "/rov/left/image_raw": "/rov/left/image_enhanced",
+        "/rov/right/image_raw/compressed": "/rov/right/image_enhanced/compressed",
+        "/rov/down/image_mono": "/rov/down/image_mono_enhanced",
+    }
     assert {t.topic: t.out_topic for t in summary.topics} == expected_names
     assert summary.frames_enhanced == 12 and summary.messages_copied == 16
     got = _read(dst, kind)
@@ -239,9 +243,14 @@ def test_repeated_topics_enhance_only_those(tmp_path, camera_bag):
     camera_bag(src, "ros1", _camera_frames(2))
     summary = process_bag(src, dst, topics=[CAMERAS[2], CAMERAS[0]], method="identity")
     assert [(t.topic, t.out_topic) for t in summary.topics] == [
-        (CAMERAS[2], "/rov/down/image_mono_enhanced"), (CAMERAS[0], "/rov/left/image_enhanced")]
-    assert set(_read(dst, "ros1")) == set(CAMERAS) | {"/note", "/rov/down/image_mono_enhanced",
-                                                      "/rov/left/image_enhanced"}
+        (CAMERAS[2], "/rov/down/image_mono_enhanced"),
+        (CAMERAS[0], "/rov/left/image_enhanced"),
+    ]
+    assert set(_read(dst, "ros1")) == set(CAMERAS) | {
+        "/note",
+        "/rov/down/image_mono_enhanced",
+        "/rov/left/image_enhanced",
+    }
 
 
 def test_two_inputs_for_one_output_are_refused_before_writing(tmp_path, camera_bag):
@@ -269,9 +278,11 @@ def test_bag_topics_lists_the_mapping_without_writing(tmp_path, camera_bag):
 
     src = tmp_path / "in.bag"
     camera_bag(src, "ros1", _camera_frames(1))
-    assert bag_topics(src) == {"/rov/down/image_mono": "/rov/down/image_mono_enhanced",
-                               "/rov/left/image_raw": "/rov/left/image_enhanced",
-                               "/rov/right/image_raw/compressed": "/rov/right/image_enhanced/compressed"}
+    assert bag_topics(src) == {
+        "/rov/down/image_mono": "/rov/down/image_mono_enhanced",
+        "/rov/left/image_raw": "/rov/left/image_enhanced",
+        "/rov/right/image_raw/compressed": "/rov/right/image_enhanced/compressed",
+    }
     assert sorted(p.name for p in tmp_path.iterdir()) == ["in.bag"]
 
 
@@ -314,7 +325,7 @@ def test_a_corrupt_ros2_sqlite_bag_is_a_bag_error_naming_it(tmp_path, camera_bag
     db = next(src.glob("*.db3"))
     data = bytearray(db.read_bytes())
     middle = len(data) // 2
-    data[middle:middle + 4000] = bytes(b ^ 0xFF for b in data[middle:middle + 4000])  # a damaged sector
+    data[middle : middle + 4000] = bytes(b ^ 0xFF for b in data[middle : middle + 4000])  # a damaged sector
     db.write_bytes(bytes(data))
     with pytest.raises(BagError, match="in_bag"):
         process_bag(src, dst, method="identity")

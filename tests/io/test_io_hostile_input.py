@@ -139,8 +139,11 @@ def _frames(n: int) -> list[Image.Image]:
     return [Image.fromarray(np.full((8, 10, 3), 40 * i, np.uint8)) for i in range(n)]
 
 
-@pytest.mark.parametrize(("fmt", "suffix"), [("TIFF", ".tif"), ("PNG", ".png"), ("WEBP", ".webp")],
-                         ids=["multipage-tiff", "apng", "animated-webp"])
+@pytest.mark.parametrize(
+    ("fmt", "suffix"),
+    [("TIFF", ".tif"), ("PNG", ".png"), ("WEBP", ".webp")],
+    ids=["multipage-tiff", "apng", "animated-webp"],
+)
 def test_multi_frame_file_reads_its_first_frame_and_says_how_many(tmp_path, fmt, suffix):
     frames = _frames(3)
     buf = io.BytesIO()

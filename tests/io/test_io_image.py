@@ -282,12 +282,16 @@ def _png_claiming(width: int, height: int) -> bytes:
         return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body))
 
     ihdr = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)
-    return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IDAT", zlib.compress(b"\x00" * 4)) + chunk(b"IEND", b"")
+    return (
+        b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IDAT", zlib.compress(b"\x00" * 4)) + chunk(b"IEND", b"")
+    )
 
 
 def test_image_over_default_pixel_limit_is_refused_from_the_header(tmp_path):
     (tmp_path / "huge.png").write_bytes(_png_claiming(20000, 10000))  # 200 Mpx, a few bytes
-    with pytest.raises(ImageReadError, match=r"huge\.png: 20000x10000 = 200,000,000 pixels is over the limit of 100,000,000"):
+    with pytest.raises(
+        ImageReadError, match=r"huge\.png: 20000x10000 = 200,000,000 pixels is over the limit of 100,000,000"
+    ):
         read_image(tmp_path / "huge.png")
 
 

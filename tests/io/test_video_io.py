@@ -12,7 +12,9 @@ import pytest
 from clearwater.io.video import VideoError, VideoFrame, VideoReader, VideoWriter, probe
 
 
-def make_video(path: Path, *, frames: int = 24, size=(64, 48), rate: int = 15, audio: bool = True, pts=None) -> list[np.ndarray]:
+def make_video(
+    path: Path, *, frames: int = 24, size=(64, 48), rate: int = 15, audio: bool = True, pts=None
+) -> list[np.ndarray]:
     """Write a small test clip with plain PyAV (independent of the code under test)."""
     w, h = size
     out = av.open(str(path), "w")
@@ -26,10 +28,12 @@ def make_video(path: Path, *, frames: int = 24, size=(64, 48), rate: int = 15, a
     yy, xx = np.mgrid[0:h, 0:w]
     images = []
     for i in range(frames):
-        rgb = np.stack([(xx * 4 + i * 5) % 256, (yy * 5 + 40) % 256, np.full_like(xx, 60 + i * 3)], axis=2).astype(np.uint8)
+        rgb = np.stack([(xx * 4 + i * 5) % 256, (yy * 5 + 40) % 256, np.full_like(xx, 60 + i * 3)], axis=2).astype(
+            np.uint8
+        )
         images.append(rgb)
         frame = av.VideoFrame.from_ndarray(rgb, format="rgb24")
-        frame.pts = (pts[i] if pts is not None else i * 10)
+        frame.pts = pts[i] if pts is not None else i * 10
         frame.time_base = Fraction(1, rate * 10)
         out.mux(vs.encode(frame))
     out.mux(vs.encode(None))
@@ -38,7 +42,9 @@ def make_video(path: Path, *, frames: int = 24, size=(64, 48), rate: int = 15, a
         t = np.arange(n) / 22050
         samples = (0.3 * np.sin(2 * np.pi * 440 * t)).astype(np.float32)[None, :]
         for start in range(0, n, 1024):
-            af = av.AudioFrame.from_ndarray(np.ascontiguousarray(samples[:, start:start + 1024]), format="flt", layout="mono")
+            af = av.AudioFrame.from_ndarray(
+                np.ascontiguousarray(samples[:, start : start + 1024]), format="flt", layout="mono"
+            )
             af.sample_rate = 22050
             af.pts = start
             out.mux(as_.encode(af))
@@ -61,8 +67,15 @@ def _timestamps(path: Path) -> tuple[list[float], Fraction, int, str | None]:
 def _copy(src: Path, dst: Path, **kw) -> VideoReader:
     with VideoReader(src) as reader:
         info = reader.info
-        with VideoWriter(dst, width=info.width, height=info.height, fps=info.fps, time_base=info.time_base,
-                         audio_template=reader.audio_stream, **kw) as writer:
+        with VideoWriter(
+            dst,
+            width=info.width,
+            height=info.height,
+            fps=info.fps,
+            time_base=info.time_base,
+            audio_template=reader.audio_stream,
+            **kw,
+        ) as writer:
             for item in reader:
                 if isinstance(item, VideoFrame):
                     writer.write(item.rgb, item.pts)
@@ -111,8 +124,15 @@ def test_webm_reencodes_aac_audio_to_opus(tmp_path):
     make_video(src)
     with VideoReader(src) as reader:
         info = reader.info
-        with VideoWriter(dst, width=info.width, height=info.height, fps=info.fps, time_base=info.time_base,
-                         codec="libvpx-vp9", audio_template=reader.audio_stream) as writer:
+        with VideoWriter(
+            dst,
+            width=info.width,
+            height=info.height,
+            fps=info.fps,
+            time_base=info.time_base,
+            codec="libvpx-vp9",
+            audio_template=reader.audio_stream,
+        ) as writer:
             assert writer.reencodes_audio
             for item in reader:
                 writer.write(item.rgb, item.pts) if isinstance(item, VideoFrame) else writer.write_audio(item)
@@ -138,7 +158,9 @@ def test_failure_leaves_neither_final_nor_temporary_file(tmp_path):
     with pytest.raises(RuntimeError, match="boom"):
         with VideoReader(src) as reader:
             info = reader.info
-            with VideoWriter(dst, width=info.width, height=info.height, fps=info.fps, time_base=info.time_base) as writer:
+            with VideoWriter(
+                dst, width=info.width, height=info.height, fps=info.fps, time_base=info.time_base
+            ) as writer:
                 for i, item in enumerate(reader):
                     writer.write(item.rgb, item.pts)
                     if i == 10:

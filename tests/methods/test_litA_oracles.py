@@ -59,7 +59,9 @@ def test_litA_shades_of_gray_matches_minkowski_norm_p6():
 
 def test_litA_shades_of_gray_p1_is_gray_world():
     img = scene()
-    np.testing.assert_array_equal(clearwater.enhance(img, "shades-of-gray", p=1.0), clearwater.enhance(img, "gray-world"))
+    np.testing.assert_array_equal(
+        clearwater.enhance(img, "shades-of-gray", p=1.0), clearwater.enhance(img, "gray-world")
+    )
 
 
 def test_litA_simplest_color_balance_matches_sorted_order_statistics():
@@ -196,7 +198,9 @@ def test_litA_rghs_ab_curve_matches_formula():
     assert expected[3] / a[3] > expected[4] / a[4] > 1.0
 
 
-@pytest.mark.parametrize("name", ["gray-world", "white-patch", "shades-of-gray", "simplest-color-balance", "icm", "ucm", "lab-gray-world"])
+@pytest.mark.parametrize(
+    "name", ["gray-world", "white-patch", "shades-of-gray", "simplest-color-balance", "icm", "ucm", "lab-gray-world"]
+)
 def test_litA_fast_path_within_one_level_of_float64_reference(name):
     img = scene(60, 80)
     fast = clearwater.enhance(img, name).astype(int)
@@ -281,7 +285,9 @@ def test_litA_ulap_depth_model_and_ratios():
     np.testing.assert_allclose(relative_depth(x), 0.53214829 + 0.51309827 * 0.7 - 0.91066194 * 0.2, rtol=1e-6)
     b = np.array([0.1, 0.5, 0.8])
     lin = -0.00113 * np.array([620.0, 540.0, 450.0]) + 1.62517
-    np.testing.assert_allclose(attenuation_ratios(b), [1.0, 0.1 * lin[1] / (0.5 * lin[0]), 0.1 * lin[2] / (0.8 * lin[0])])
+    np.testing.assert_allclose(
+        attenuation_ratios(b), [1.0, 0.1 * lin[1] / (0.5 * lin[0]), 0.1 * lin[2] / (0.8 * lin[0])]
+    )
 
 
 def test_litA_ulap_background_light_from_far_pixels():

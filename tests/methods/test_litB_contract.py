@@ -104,7 +104,9 @@ def test_litB_deterministic_and_input_untouched(name):
     np.testing.assert_array_equal(a, b)
     np.testing.assert_array_equal(img, before)
     x = img / 255.0
-    np.testing.assert_array_equal(clearwater.enhance(x, name, reference=True), clearwater.enhance(x, name, reference=True))
+    np.testing.assert_array_equal(
+        clearwater.enhance(x, name, reference=True), clearwater.enhance(x, name, reference=True)
+    )
     np.testing.assert_array_equal(x, before / 255.0)
 
 

@@ -250,8 +250,11 @@ def test_process_is_render_of_estimate(real_images, threads):
     set_threads(threads)
     try:
         cases = [(name, img, {}) for name, img in real_images[::2]]
-        cases += [("small", real_images[0][1][:37, :53], {}), ("balance", real_images[2][1], {"balance": True, "white": "white-patch"}),
-                  ("tiny", real_images[4][1][:3, :5], {})]
+        cases += [
+            ("small", real_images[0][1][:37, :53], {}),
+            ("balance", real_images[2][1], {"balance": True, "white": "white-patch"}),
+            ("tiny", real_images[4][1][:3, :5], {}),
+        ]
         same = [("clip", real_images[1][1], {"clip_percent": 0.5}), ("chain", real_images[3][1], {"sigma": 2.0})]
         for exact, (name, img, extra) in [(False, c) for c in cases] + [(True, c) for c in same]:
             p = m.resolve(extra)
@@ -313,8 +316,10 @@ def test_process_raises_from_either_thread_without_hanging(monkeypatch, where):
     try:
         good = m.run(img, **p)
         if where == "estimate":
+
             def broken(*args, **kwargs):
                 raise RuntimeError("injected")
+
             monkeypatch.setattr(schedule, "_estimate_grids", broken)
         else:
             kernel = fast.kernels.stretch_sharpen_pool
@@ -323,6 +328,7 @@ def test_process_raises_from_either_thread_without_hanging(monkeypatch, where):
                 if args[-3] == 5:  # band 5, on whichever thread takes it
                     raise RuntimeError("injected")
                 return kernel(*args)
+
             monkeypatch.setattr(fast.kernels, "stretch_sharpen_pool", broken)
         result: list = []
 
@@ -332,6 +338,7 @@ def test_process_raises_from_either_thread_without_hanging(monkeypatch, where):
                 result.append("returned")
             except RuntimeError as exc:
                 result.append(str(exc))
+
         t = threading.Thread(target=run, daemon=True)
         t.start()
         t.join(timeout=30)

@@ -92,8 +92,17 @@ def _scale_method(**extra):
         return np.clip(x * (gain * 0.5 / stats["mean"]), 0.0, 1.0)
 
     params = (Param("floor", 0.01, "smallest mean", low=0.0, high=1.0), Param("gain", 1.0, "gain", low=0.0, high=4.0))
-    method = Method.from_statistics(name="scale", summary="s", citation="c", params=params, family="test",
-                                    statistics=statistics, apply=apply, uses=("gain",), **extra)
+    method = Method.from_statistics(
+        name="scale",
+        summary="s",
+        citation="c",
+        params=params,
+        family="test",
+        statistics=statistics,
+        apply=apply,
+        uses=("gain",),
+        **extra,
+    )
     return method, seen
 
 
@@ -123,12 +132,22 @@ def test_from_statistics_with_tables_estimates_on_the_frame_and_looks_up():
     stats = method.estimate(frame, **p)
     assert seen["statistics"] == (np.uint8, 0.01)  # the uint8 frame itself
     np.testing.assert_array_equal(stats["mean"], frame.reshape(-1, 3).mean(axis=0))
-    np.testing.assert_array_equal(method.render(frame, stats, **p), apply_channel_luts(frame, affine_luts(gain=200.0 / stats["mean"])))
+    np.testing.assert_array_equal(
+        method.render(frame, stats, **p), apply_channel_luts(frame, affine_luts(gain=200.0 / stats["mean"]))
+    )
 
 
 def test_from_statistics_rejects_uses_that_name_no_parameter():
     from clearwater.methods.registry import Method
 
     with pytest.raises(ValueError, match=r"uses names 'gian'.*parameters: gain"):
-        Method.from_statistics(name="scale", summary="s", citation="c", params=(Param("gain", 1.0, "gain"),), family="test",
-                               statistics=lambda x: {}, apply=lambda x, stats, *, gain: x, uses=("gian",))
+        Method.from_statistics(
+            name="scale",
+            summary="s",
+            citation="c",
+            params=(Param("gain", 1.0, "gain"),),
+            family="test",
+            statistics=lambda x: {},
+            apply=lambda x, stats, *, gain: x,
+            uses=("gian",),
+        )

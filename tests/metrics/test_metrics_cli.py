@@ -57,7 +57,17 @@ def test_jsonl_has_exactly_the_issue_keys_and_pairs_references_by_stem(tree, tmp
 
 def test_variants_and_resize_are_passed_through(tree):
     src, _ = tree
-    result = _run(src / "a.png", "--uiqm-variant", "matlab", "--uciqe-variant", "jou-uip", "--resize", "20x16", "--format", "jsonl")
+    result = _run(
+        src / "a.png",
+        "--uiqm-variant",
+        "matlab",
+        "--uciqe-variant",
+        "jou-uip",
+        "--resize",
+        "20x16",
+        "--format",
+        "jsonl",
+    )
     assert result.exit_code == 0, result.output
     rec = json.loads(result.stdout.splitlines()[0])
     want = score(_img(), uiqm_variant="matlab", uciqe_variant="jou-uip", resize=(20, 16))
@@ -95,7 +105,12 @@ def test_unreadable_file_is_named_and_exits_1_after_the_others(tree):
 
 @pytest.mark.parametrize(
     "args, hint",
-    [(["--uiqm-variant", "nope"], "--uiqm-variant"), (["--uciqe-variant", "x"], "--uciqe-variant"), (["--resize", "big"], "--resize"), (["--format", "xml"], "--format")],
+    [
+        (["--uiqm-variant", "nope"], "--uiqm-variant"),
+        (["--uciqe-variant", "x"], "--uciqe-variant"),
+        (["--resize", "big"], "--resize"),
+        (["--format", "xml"], "--format"),
+    ],
 )
 def test_bad_options_are_rejected(tree, args, hint):
     src, _ = tree

@@ -34,7 +34,11 @@ def _pairs():
     b = rng.integers(0, 256, (8, 8, 3), dtype=np.uint8)
     b[:4] = b[:4, :, :1]
     yield "black-vs-mixed", a, b
-    yield "saturated", np.dstack([np.full((8, 8), 255, np.uint8), np.zeros((8, 8), np.uint8), np.zeros((8, 8), np.uint8)]), b
+    yield (
+        "saturated",
+        np.dstack([np.full((8, 8), 255, np.uint8), np.zeros((8, 8), np.uint8), np.zeros((8, 8), np.uint8)]),
+        b,
+    )
 
 
 @pytest.mark.parametrize("name,img,ref", list(_pairs()), ids=[p[0] for p in _pairs()])

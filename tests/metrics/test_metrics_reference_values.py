@@ -33,7 +33,12 @@ TOLERANCE = {
 }
 COMPONENTS = {"uiqm": ("uicm", "uism", "uiconm"), "uciqe": ("sigma_c", "con_l", "mu_s")}
 #: U45 method labels of the published table -> folders of shared/datasets/u45.
-U45_FOLDERS = {"Raws": "raw", "FE": "method_outputs/FE_fusion", "RB": "method_outputs/RB_retinex", "UDCP": "method_outputs/UDCP"}
+U45_FOLDERS = {
+    "Raws": "raw",
+    "FE": "method_outputs/FE_fusion",
+    "RB": "method_outputs/RB_retinex",
+    "UDCP": "method_outputs/UDCP",
+}
 U45_UCIQE_ATOL = 5e-5
 U45_UIQM_ATOL = 1e-7
 

@@ -16,7 +16,9 @@ def _random(h, w, seed=0):
     rng = np.random.default_rng(seed)
     base = rng.integers(0, 256, (h, w, 3)).astype(np.float64)
     # smooth a little so that blocks have structure, keep integers
-    return np.clip(ndi.uniform_filter(base, size=(3, 3, 1)) + rng.normal(0, 8, (h, w, 3)), 0, 255).round().astype(np.uint8)
+    return (
+        np.clip(ndi.uniform_filter(base, size=(3, 3, 1)) + rng.normal(0, 8, (h, w, 3)), 0, 255).round().astype(np.uint8)
+    )
 
 
 def _plain_funiegan(rgb: np.ndarray) -> tuple[float, float, float]:

@@ -92,8 +92,9 @@ def test_fused_pass_gives_the_same_bytes_on_any_number_of_bands(threads, monkeyp
     rng = np.random.default_rng(5)
     image = rng.integers(0, 256, (40, 50, 3), dtype=np.uint8)
     t = random_transform(rng)
-    np.testing.assert_array_equal(fast.adaptive_transform_u8(image, t, threads=threads),
-                                  fast.adaptive_transform_u8(image, t, threads=1))
+    np.testing.assert_array_equal(
+        fast.adaptive_transform_u8(image, t, threads=threads), fast.adaptive_transform_u8(image, t, threads=1)
+    )
 
 
 def test_fused_pass_reads_a_read_only_strided_frame_without_writing_it():

@@ -29,7 +29,10 @@ def test_block_pool_of_colour_image_is_per_channel_and_factor_one_is_identity():
 
 @pytest.mark.parametrize(
     ("kwargs", "match"),
-    [({"factor": 0}, "factor must be a positive integer"), ({"factor": 2, "reduce": "median"}, "reduce must be one of")],
+    [
+        ({"factor": 0}, "factor must be a positive integer"),
+        ({"factor": 2, "reduce": "median"}, "reduce must be one of"),
+    ],
 )
 def test_block_pool_rejects_bad_parameters(kwargs, match):
     with pytest.raises(ValueError, match=match):

@@ -57,7 +57,9 @@ def test_matlab_mapping_clips_same_count_as_matlab_formula():
     np.testing.assert_allclose(matlab_clip_limit(m) * tile / 256, matlab_count)
 
 
-@pytest.mark.parametrize("kwargs, match", [({"clip_limit": 0}, "clip_limit must be"), ({"tile_grid": (0, 8)}, "tile_grid must")])
+@pytest.mark.parametrize(
+    "kwargs, match", [({"clip_limit": 0}, "clip_limit must be"), ({"tile_grid": (0, 8)}, "tile_grid must")]
+)
 def test_errors_name_the_parameter(kwargs, match):
     with pytest.raises(ValueError, match=match):
         clahe(np.zeros((16, 16), np.uint8), **kwargs)
@@ -68,7 +70,9 @@ def test_bad_matlab_limit():
         matlab_clip_limit(1.5)
 
 
-@pytest.mark.parametrize("shape, clip, grid", [((120, 160), 2.0, (8, 8)), ((300, 400), 136.15, (8, 8)), ((101, 157), 3.0, (4, 6))])
+@pytest.mark.parametrize(
+    "shape, clip, grid", [((120, 160), 2.0, (8, 8)), ((300, 400), 136.15, (8, 8)), ((101, 157), 3.0, (4, 6))]
+)
 def test_tile_luts_reproduce_opencv_clahe(shape, clip, grid):
     from clearwater.ops.clahe import clahe_apply, clahe_tile_luts
 

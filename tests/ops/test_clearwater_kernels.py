@@ -10,7 +10,9 @@ from clearwater.ops._compensated_planes import compensated_planes
 from clearwater.ops._halve import halve_u8_to_f32
 
 
-@pytest.mark.parametrize("shape", [(135, 240, 3), (256, 256, 3), (1, 300, 3), (300, 1, 3), (1, 1, 3), (7, 5, 4), (9, 11, 1)])
+@pytest.mark.parametrize(
+    "shape", [(135, 240, 3), (256, 256, 3), (1, 300, 3), (300, 1, 3), (1, 1, 3), (7, 5, 4), (9, 11, 1)]
+)
 def test_channel_means_equal_numpy_mean_over_the_two_leading_axes_bitwise(shape):
     rng = np.random.default_rng(sum(shape))
     x = rng.random(shape) ** 3  # values of many magnitudes: rounding differs with the summation order

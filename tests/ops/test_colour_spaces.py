@@ -52,7 +52,9 @@ def test_white_d65_is_known_value():
     [("hpe-d65", "Von Kries"), ("bradford", "Bradford"), ("cat02", "CAT02"), ("ciecam97s", "Bradford")],
 )
 def test_lms_matrices_match_colour_science(name, colour_name):
-    np.testing.assert_allclose(cs.lms_matrix(name), colour.adaptation.CHROMATIC_ADAPTATION_TRANSFORMS[colour_name], atol=1e-4)
+    np.testing.assert_allclose(
+        cs.lms_matrix(name), colour.adaptation.CHROMATIC_ADAPTATION_TRANSFORMS[colour_name], atol=1e-4
+    )
 
 
 def test_thesis_matrix_is_equal_energy_hpe():

@@ -36,8 +36,12 @@ def test_histogram3_equals_bincount():
 
 def _block_reduce(x3d, fn, s=S):
     gh, gw = -(-x3d.shape[0] // s), -(-x3d.shape[1] // s)
-    return np.array([[fn(x3d[i * s : (i + 1) * s, j * s : (j + 1) * s].reshape(-1, x3d.shape[2]), axis=0)
-                      for j in range(gw)] for i in range(gh)])
+    return np.array(
+        [
+            [fn(x3d[i * s : (i + 1) * s, j * s : (j + 1) * s].reshape(-1, x3d.shape[2]), axis=0) for j in range(gw)]
+            for i in range(gh)
+        ]
+    )
 
 
 def test_sharpen_and_pool_matches_unsharp_formula():
@@ -48,8 +52,23 @@ def test_sharpen_and_pool_matches_unsharp_formula():
     graysum = np.empty(GHC * GWC, np.float32)
     gray2sum = np.empty(GHC * GWC, np.float32)
     bmin = np.empty(GH * GW * 3, np.uint8)
-    _grid_pooling.sharpen_and_pool(src.reshape(-1), blur.reshape(-1), dst.reshape(-1), H, W, S, GH, GW, F, np.float32(0.8),
-                            np.float32(5.0), True, graysum, bmin, gray2sum)
+    _grid_pooling.sharpen_and_pool(
+        src.reshape(-1),
+        blur.reshape(-1),
+        dst.reshape(-1),
+        H,
+        W,
+        S,
+        GH,
+        GW,
+        F,
+        np.float32(0.8),
+        np.float32(5.0),
+        True,
+        graysum,
+        bmin,
+        gray2sum,
+    )
     d = src.astype(np.float64) - blur
     sharp = np.clip(np.rint(src + np.where(np.abs(d) >= 5, 0.8 * d, 0.0)), 0, 255)
     assert np.abs(dst - sharp).max() <= 1  # float32 vs float64 rounding at .5
@@ -101,9 +120,28 @@ def test_stretch_sharpen_pool_is_the_unsharp_mask_of_the_float_stretch(s, f, wit
         gray2sum = np.full(ghc * gwc, np.nan, np.float32)
         bmin = np.empty(gh * gw * 3, np.uint8)
         for b0, b1 in calls:
-            kernels.stretch_sharpen_pool(img.reshape(-1), dst.reshape(-1), H, W, s, gh, gw, f, np.tile(gain.astype(np.float32), W),
-                                        np.tile(offset.astype(np.float32), W), taps, np.float32(0.8), np.float32(5.0),
-                                        graysum, bmin, gray2sum, nbands, b0, b1, within)
+            kernels.stretch_sharpen_pool(
+                img.reshape(-1),
+                dst.reshape(-1),
+                H,
+                W,
+                s,
+                gh,
+                gw,
+                f,
+                np.tile(gain.astype(np.float32), W),
+                np.tile(offset.astype(np.float32), W),
+                taps,
+                np.float32(0.8),
+                np.float32(5.0),
+                graysum,
+                bmin,
+                gray2sum,
+                nbands,
+                b0,
+                b1,
+                within,
+            )
         assert np.abs(dst.astype(int) - sharp).max() <= 1  # float32 against float64 at the rounding and the gate
         assert (dst != sharp).mean() < 0.01
         _assert_block_statistics(dst, graysum, gray2sum, bmin, s, f)
@@ -117,8 +155,23 @@ def test_sharpen_and_pool_without_sharpening_pools_the_input():
     graysum = np.empty(GHC * GWC, np.float32)
     gray2sum = np.empty(GHC * GWC, np.float32)
     bmin = np.empty(GH * GW * 3, np.uint8)
-    _grid_pooling.sharpen_and_pool(src.reshape(-1), src.reshape(-1), src.reshape(-1), H, W, S, GH, GW, F, np.float32(0.8),
-                            np.float32(5.0), False, graysum, bmin, gray2sum)
+    _grid_pooling.sharpen_and_pool(
+        src.reshape(-1),
+        src.reshape(-1),
+        src.reshape(-1),
+        H,
+        W,
+        S,
+        GH,
+        GW,
+        F,
+        np.float32(0.8),
+        np.float32(5.0),
+        False,
+        graysum,
+        bmin,
+        gray2sum,
+    )
     _assert_block_statistics(src, graysum, gray2sum, bmin)
 
 
@@ -149,9 +202,11 @@ def test_top_mean_blocks_is_the_mean_of_the_brightest_cells(s):
     img = _frame(38, 53)
     gh, gw = -(-38 // s), -(-53 // s)
     means = _block_sums(img, s) / (_block_sums(np.ones_like(img), s) * 255.0)
-    cases = [RNG.permutation(np.arange(gh * gw) % 200).astype(np.uint8),  # values repeat: ties
-             np.full(gh * gw, 77, np.uint8),  # every cell tied
-             (np.arange(gh * gw) // 70 % 3 * 100).astype(np.uint8)]  # long runs: whole chunks above, others below
+    cases = [
+        RNG.permutation(np.arange(gh * gw) % 200).astype(np.uint8),  # values repeat: ties
+        np.full(gh * gw, 77, np.uint8),  # every cell tied
+        (np.arange(gh * gw) // 70 % 3 * 100).astype(np.uint8),
+    ]  # long runs: whole chunks above, others below
     for dark, n in itertools.product(cases, (1, 7, 40, 150, gh * gw)):
         out = np.empty(3)
         _grid_dark_channel.top_mean_blocks(dark, img.reshape(-1), 38, 53, s, n, out)
@@ -168,7 +223,9 @@ def test_block_mean_norm_min_is_the_pooled_dark_channel_of_i_over_a():
     eroded = cv2.erode(img, np.ones((7, 7), np.uint8))
     atm = np.array([0.8, 0.6, 0.9])
     pooled = np.empty(GH * GW, np.float32)
-    _grid_dark_channel.block_mean_norm_min(eroded.reshape(-1), (1 / (255 * atm)).astype(np.float32), H, W, S, GH, GW, pooled)
+    _grid_dark_channel.block_mean_norm_min(
+        eroded.reshape(-1), (1 / (255 * atm)).astype(np.float32), H, W, S, GH, GW, pooled
+    )
     ref = cv2.erode((img / 255.0 / atm).min(axis=2), np.ones((7, 7), np.uint8))  # dark(I / A)
     np.testing.assert_allclose(pooled.reshape(GH, GW), block_pool(ref, factor=S, reduce="mean"), rtol=1e-5)
 
@@ -192,18 +249,42 @@ def test_recovery_kernels_match_formula_with_constant_coefficients():
     assert np.abs(out.astype(int) - np.rint(j * 255)).max() <= 1
     m = np.array([[1.1, -0.05, -0.05], [0.0, 0.9, 0.1], [0.02, 0.03, 0.95]])
     pdec, penc = _srgb_polynomials.curve_polynomials()
-    _grid_recover.recover_and_colour(src.reshape(-1), out.reshape(-1), H, W, GW, *_grid_args(a, b), atm, np.float32(0.1),
-                              m.astype(np.float32).reshape(-1), pdec, penc)
+    _grid_recover.recover_and_colour(
+        src.reshape(-1),
+        out.reshape(-1),
+        H,
+        W,
+        GW,
+        *_grid_args(a, b),
+        atm,
+        np.float32(0.1),
+        m.astype(np.float32).reshape(-1),
+        pdec,
+        penc,
+    )
     ref = np.rint(255 * linear_to_srgb(np.clip(srgb_to_linear(j) @ m.T, 0, 1)))
     assert np.abs(out.astype(int) - ref).max() <= 1
     # the render writes the output over S: in place, the same values
     inplace = src.copy()
-    _grid_recover.recover_and_colour(inplace.reshape(-1), inplace.reshape(-1), H, W, GW, *_grid_args(a, b), atm, np.float32(0.1),
-                              m.astype(np.float32).reshape(-1), pdec, penc)
+    _grid_recover.recover_and_colour(
+        inplace.reshape(-1),
+        inplace.reshape(-1),
+        H,
+        W,
+        GW,
+        *_grid_args(a, b),
+        atm,
+        np.float32(0.1),
+        m.astype(np.float32).reshape(-1),
+        pdec,
+        penc,
+    )
     np.testing.assert_array_equal(inplace, out)
     _grid_recover.recover_u8(src.reshape(-1), out.reshape(-1), H, W, GW, *_grid_args(a, b), atm, np.float32(0.1))
     inplace = src.copy()
-    _grid_recover.recover_u8(inplace.reshape(-1), inplace.reshape(-1), H, W, GW, *_grid_args(a, b), atm, np.float32(0.1))
+    _grid_recover.recover_u8(
+        inplace.reshape(-1), inplace.reshape(-1), H, W, GW, *_grid_args(a, b), atm, np.float32(0.1)
+    )
     np.testing.assert_array_equal(inplace, out)
 
 
@@ -221,13 +302,22 @@ def test_curve_polynomials_error_bound():
     assert np.abs(np.polynomial.polynomial.polyval(v, pdec.astype(np.float64)) - srgb_to_linear(v)).max() * 255 < 0.01
     x = np.linspace(0.0031308, 1, 5001)
     q = np.sqrt(x)
-    enc = np.where(q > _srgb_polynomials.ENCODE_SPLIT, np.polynomial.polynomial.polyval(q, penc[1].astype(np.float64)),
-                   np.polynomial.polynomial.polyval(q, penc[0].astype(np.float64)))
+    enc = np.where(
+        q > _srgb_polynomials.ENCODE_SPLIT,
+        np.polynomial.polynomial.polyval(q, penc[1].astype(np.float64)),
+        np.polynomial.polynomial.polyval(q, penc[0].astype(np.float64)),
+    )
     assert np.abs(enc - linear_to_srgb(x)).max() * 255 < 0.01
     # the pieces meet: no step in the curve at the split
     at = np.float64(_srgb_polynomials.ENCODE_SPLIT)
-    assert abs(np.polynomial.polynomial.polyval(at, penc[0].astype(np.float64))
-               - np.polynomial.polynomial.polyval(at, penc[1].astype(np.float64))) * 255 < 0.01
+    assert (
+        abs(
+            np.polynomial.polynomial.polyval(at, penc[0].astype(np.float64))
+            - np.polynomial.polynomial.polyval(at, penc[1].astype(np.float64))
+        )
+        * 255
+        < 0.01
+    )
 
 
 def test_set_threads_sets_both_pools_and_validates():

@@ -34,7 +34,9 @@ def _direct_guided_filter(I, p, r, eps):
 def test_box_formula_equals_direct_windows():
     I = RNG.random((23, 19))
     p = RNG.random((23, 19))
-    np.testing.assert_allclose(guided_filter(I, p, radius=3, eps=1e-3), _direct_guided_filter(I, p, 3, 1e-3), atol=1e-10)
+    np.testing.assert_allclose(
+        guided_filter(I, p, radius=3, eps=1e-3), _direct_guided_filter(I, p, 3, 1e-3), atol=1e-10
+    )
 
 
 def test_box_mean_borders_use_window_inside_image():
@@ -70,7 +72,9 @@ def test_float32_in_float32_out():
     assert guided_filter(I, I, radius=2, eps=1e-3).dtype == np.float32
 
 
-@pytest.mark.parametrize("kwargs, match", [({"radius": 0}, "radius must be a positive integer"), ({"eps": 0}, "eps must be")])
+@pytest.mark.parametrize(
+    "kwargs, match", [({"radius": 0}, "radius must be a positive integer"), ({"eps": 0}, "eps must be")]
+)
 def test_errors_name_the_parameter(kwargs, match):
     I = np.zeros((8, 8))
     with pytest.raises(ValueError, match=match):

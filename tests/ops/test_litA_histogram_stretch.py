@@ -55,7 +55,12 @@ def test_litA_stretch_between_formula_and_flat_channel():
 
 def test_litA_stretch_between_float32_fast_path_matches_float64():
     x = np.random.default_rng(8).random((30, 20, 3))
-    kw = dict(low=np.array([0.1, 0.2, 0.3]), high=np.array([0.7, 0.9, 0.95]), out_low=np.array([0.0, 0.1, 0.0]), out_high=np.array([1.0, 1.0, 0.8]))
+    kw = dict(
+        low=np.array([0.1, 0.2, 0.3]),
+        high=np.array([0.7, 0.9, 0.95]),
+        out_low=np.array([0.0, 0.1, 0.0]),
+        out_high=np.array([1.0, 1.0, 0.8]),
+    )
     y32 = stretch_between(x.astype(np.float32), **kw)
     assert y32.dtype == np.float32
     np.testing.assert_allclose(y32, stretch_between(x, **kw), atol=1e-6)

@@ -24,7 +24,9 @@ def test_litB_underwater_transmission_formula():
     direct = 1 - 0.95 * ndimage.minimum_filter(np.minimum(x[..., 1] / 0.8, x[..., 2] / 0.9), size=5, mode="nearest")
     np.testing.assert_allclose(underwater_transmission(x, A, omega=0.95, patch=5), direct, atol=1e-12)
     u8 = np.clip(np.rint(x * 255), 0, 255).astype(np.uint8)
-    np.testing.assert_allclose(underwater_transmission(u8, A, patch=5), underwater_transmission(u8 / 255.0, A, patch=5), atol=1e-12)
+    np.testing.assert_allclose(
+        underwater_transmission(u8, A, patch=5), underwater_transmission(u8 / 255.0, A, patch=5), atol=1e-12
+    )
 
 
 def test_litB_underwater_ops_errors():

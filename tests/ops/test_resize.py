@@ -18,7 +18,9 @@ def test_default_keeps_size_and_copies():
 
 def test_size_matches_opencv_area():
     img = np.random.default_rng(0).integers(0, 256, (400, 600, 3), dtype=np.uint8)
-    np.testing.assert_array_equal(resize(img, size=(300, 200)), cv2.resize(img, (300, 200), interpolation=cv2.INTER_AREA))
+    np.testing.assert_array_equal(
+        resize(img, size=(300, 200)), cv2.resize(img, (300, 200), interpolation=cv2.INTER_AREA)
+    )
 
 
 def test_scale_and_float_range():
@@ -30,8 +32,12 @@ def test_scale_and_float_range():
 
 @pytest.mark.parametrize(
     "kwargs, match",
-    [({"interpolation": "lanczos"}, "interpolation must be one of"), ({"size": (0, 4)}, "size must be two positive"),
-     ({"size": (4, 4), "scale": 2.0}, "give size or scale"), ({"scale": -1.0}, "scale must be positive")],
+    [
+        ({"interpolation": "lanczos"}, "interpolation must be one of"),
+        ({"size": (0, 4)}, "size must be two positive"),
+        ({"size": (4, 4), "scale": 2.0}, "give size or scale"),
+        ({"scale": -1.0}, "scale must be positive"),
+    ],
 )
 def test_errors_name_the_parameter(kwargs, match):
     with pytest.raises(ValueError, match=match):

@@ -25,7 +25,9 @@ def test_luma_is_preserved_at_any_saturation():
     rgb = np.random.default_rng(1).random((10, 3))
     luma = rgb @ np.array([0.299, 0.587, 0.114])
     for s in (0.3, 0.76, 1.7):
-        np.testing.assert_allclose((rgb @ saturation_matrix(saturation=s).T) @ np.array([0.299, 0.587, 0.114]), luma, rtol=1e-12)
+        np.testing.assert_allclose(
+            (rgb @ saturation_matrix(saturation=s).T) @ np.array([0.299, 0.587, 0.114]), luma, rtol=1e-12
+        )
 
 
 def test_negative_saturation_is_rejected():

@@ -41,8 +41,12 @@ def test_ksize_rule():
 
 @pytest.mark.parametrize(
     "kwargs, match",
-    [({"sigma": 0}, "sigma must be a positive"), ({"ksize": 4}, "ksize must be 0 or a positive odd"),
-     ({"amount": -1}, "amount must be"), ({"threshold": -1}, "threshold must be")],
+    [
+        ({"sigma": 0}, "sigma must be a positive"),
+        ({"ksize": 4}, "ksize must be 0 or a positive odd"),
+        ({"amount": -1}, "amount must be"),
+        ({"threshold": -1}, "threshold must be"),
+    ],
 )
 def test_errors_name_the_parameter(kwargs, match):
     with pytest.raises(ValueError, match=match):

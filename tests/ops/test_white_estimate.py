@@ -24,7 +24,9 @@ def test_known_values_float():
 def test_uint8_is_on_the_unit_scale():
     img = RNG.integers(0, 256, (10, 10, 3), dtype=np.uint8)
     np.testing.assert_allclose(estimate_white(img), img.reshape(-1, 3).mean(0) / 255.0, rtol=1e-12)
-    np.testing.assert_allclose(estimate_white(img, method="shades-of-gray"), estimate_white(img / 255.0, method="shades-of-gray"))
+    np.testing.assert_allclose(
+        estimate_white(img, method="shades-of-gray"), estimate_white(img / 255.0, method="shades-of-gray")
+    )
 
 
 def test_shades_of_gray_p1_is_gray_world():

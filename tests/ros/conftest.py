@@ -57,11 +57,22 @@ def ros_env(tmp_path_factory, rospy) -> dict:
     """Environment of a private ROS master on 127.0.0.1 (started here, stopped at the end)."""
     port = _free_port()
     home = tmp_path_factory.mktemp("ros_home")
-    env = dict(os.environ, ROS_MASTER_URI=f"http://127.0.0.1:{port}", ROS_IP="127.0.0.1", ROS_HOME=str(home),
-               ROS_LOG_DIR=str(home / "log"), PYTHONUNBUFFERED="1")
+    env = dict(
+        os.environ,
+        ROS_MASTER_URI=f"http://127.0.0.1:{port}",
+        ROS_IP="127.0.0.1",
+        ROS_HOME=str(home),
+        ROS_LOG_DIR=str(home / "log"),
+        PYTHONUNBUFFERED="1",
+    )
     env.pop("ROS_HOSTNAME", None)
-    master = subprocess.Popen(["rosmaster", "--core", "-p", str(port)], env=env, stdout=subprocess.DEVNULL,
-                              stderr=subprocess.DEVNULL, start_new_session=True)
+    master = subprocess.Popen(
+        ["rosmaster", "--core", "-p", str(port)],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
     deadline = time.monotonic() + 10
     while True:
         try:

@@ -45,8 +45,14 @@ def _image_msg(rospy, rgb: np.ndarray, *, stamp_ns: int, frame_id: str = "cam_op
     from sensor_msgs.msg import Image
 
     data = rgb[:, :, ::-1] if encoding == "bgr8" else rgb
-    msg = Image(height=rgb.shape[0], width=rgb.shape[1], encoding=encoding, is_bigendian=0,
-                step=rgb.shape[1] * 3, data=np.ascontiguousarray(data).tobytes())
+    msg = Image(
+        height=rgb.shape[0],
+        width=rgb.shape[1],
+        encoding=encoding,
+        is_bigendian=0,
+        step=rgb.shape[1] * 3,
+        data=np.ascontiguousarray(data).tobytes(),
+    )
     msg.header.stamp = rospy.Time(stamp_ns // 10**9, stamp_ns % 10**9)
     msg.header.frame_id = frame_id
     return msg
@@ -132,7 +138,9 @@ def test_ros1_node_first_frame_with_smoothing_equals_enhance_on_rgb8(ros_client,
     assert _send_and_collect(pub, got, [_image_msg(rospy, frame, stamp_ns=5 * 10**9, encoding="rgb8")])
     out = got.msgs[0]
     assert out.encoding == "rgb8"
-    np.testing.assert_array_equal(np.frombuffer(out.data, np.uint8).reshape(frame.shape), clearwater.enhance(frame, method))
+    np.testing.assert_array_equal(
+        np.frombuffer(out.data, np.uint8).reshape(frame.shape), clearwater.enhance(frame, method)
+    )
     pub.unregister()
     sub.unregister()
 
@@ -197,7 +205,9 @@ def test_ros1_node_method_change_by_rosparam_takes_effect(ros_client, start_node
     assert PARAM_NAME in names
     client.update_configuration({PARAM_NAME: PARAM_VALUES[1]})
     assert _send_and_collect(pub, got, [_image_msg(rospy, frame, stamp_ns=(i + 1) * 10**9)])
-    np.testing.assert_array_equal(_decode_bgr8(got.msgs[-1]), clearwater.enhance(frame, method, **{PARAM_NAME: PARAM_VALUES[1]}))
+    np.testing.assert_array_equal(
+        _decode_bgr8(got.msgs[-1]), clearwater.enhance(frame, method, **{PARAM_NAME: PARAM_VALUES[1]})
+    )
     client.close()
     pub.unregister()
     sub.unregister()
@@ -218,7 +228,9 @@ def test_ros1_node_drops_a_burst_and_ends_on_the_newest_frame(ros_client, start_
     for m in msgs:
         pub.publish(m)  # as fast as the publisher goes
     last = msgs[-1].header.stamp.secs
-    assert got.wait_for(lambda g: any(m.header.stamp.secs == last for m in g), timeout=30), "newest frame never came out"
+    assert got.wait_for(lambda g: any(m.header.stamp.secs == last for m in g), timeout=30), (
+        "newest frame never came out"
+    )
     time.sleep(0.5)
     stamps = [m.header.stamp.secs for m in got.msgs]
     assert len(stamps) < n, "every frame of the burst was processed: frames were queued, not dropped"
@@ -301,16 +313,27 @@ def test_ros1_node_compressed_output_and_camera_info_beside_a_remapped_image(ros
     from sensor_msgs.msg import CameraInfo, CompressedImage, Image
 
     rospy = ros_client
-    start_node("/cam_h", {"method": "identity", "publish_compressed": True, "republish_camera_info": True},
-               "image_enhanced:=/cam_h_out/image")
+    start_node(
+        "/cam_h",
+        {"method": "identity", "publish_compressed": True, "republish_camera_info": True},
+        "image_enhanced:=/cam_h_out/image",
+    )
     comp, info = _Collector(), _Collector()
     csub = rospy.Subscriber("/cam_h_out/image/compressed", CompressedImage, comp, queue_size=10)
     isub = rospy.Subscriber("/cam_h_out/camera_info", CameraInfo, info, queue_size=10)
     pub = rospy.Publisher("/cam_h/image_raw", Image, queue_size=10)
     ipub = rospy.Publisher("/cam_h/camera_info", CameraInfo, queue_size=10)
     deadline = time.monotonic() + 15
-    while min(pub.get_num_connections(), ipub.get_num_connections(), csub.get_num_connections(),
-              isub.get_num_connections()) == 0 and time.monotonic() < deadline:
+    while (
+        min(
+            pub.get_num_connections(),
+            ipub.get_num_connections(),
+            csub.get_num_connections(),
+            isub.get_num_connections(),
+        )
+        == 0
+        and time.monotonic() < deadline
+    ):
         time.sleep(0.05)
     cam = CameraInfo(height=48, width=64, distortion_model="plumb_bob")
     cam.header.stamp = rospy.Time(7, 5)

@@ -25,9 +25,17 @@ class LaunchConfiguration(_Action):
 
 
 class ExecuteProcess(_Action): ...
+
+
 class Node(_Action): ...
+
+
 class DeclareLaunchArgument(_Action): ...
+
+
 class RegisterEventHandler(_Action): ...
+
+
 class OnProcessExit(_Action): ...
 
 
@@ -38,12 +46,17 @@ class LaunchDescription(list): ...
 def description(monkeypatch):
     mods = {
         "launch": {"LaunchDescription": LaunchDescription},
-        "launch.actions": {"DeclareLaunchArgument": DeclareLaunchArgument, "ExecuteProcess": ExecuteProcess,
-                           "RegisterEventHandler": RegisterEventHandler},
+        "launch.actions": {
+            "DeclareLaunchArgument": DeclareLaunchArgument,
+            "ExecuteProcess": ExecuteProcess,
+            "RegisterEventHandler": RegisterEventHandler,
+        },
         "launch.event_handlers": {"OnProcessExit": OnProcessExit},
         "launch.substitutions": {"LaunchConfiguration": LaunchConfiguration},
-        "launch_ros": {}, "launch_ros.actions": {"Node": Node},
-        "ament_index_python": {}, "ament_index_python.packages": {"get_package_share_directory": lambda pkg: f"/share/{pkg}"},
+        "launch_ros": {},
+        "launch_ros.actions": {"Node": Node},
+        "ament_index_python": {},
+        "ament_index_python.packages": {"get_package_share_directory": lambda pkg: f"/share/{pkg}"},
     }
     for name, attrs in mods.items():
         monkeypatch.setitem(sys.modules, name, types.SimpleNamespace(**attrs))
@@ -57,7 +70,9 @@ def test_launch_runs_warmup_for_the_method_before_the_node(description):
     procs = [a for a in description if isinstance(a, ExecuteProcess)]
     assert len(procs) == 1
     assert procs[0].kwargs["cmd"] == ["clearwater", "warmup", "--method", LaunchConfiguration("method")]
-    assert not [a for a in description if isinstance(a, Node)], "the node must wait for the warm-up, not start beside it"
+    assert not [a for a in description if isinstance(a, Node)], (
+        "the node must wait for the warm-up, not start beside it"
+    )
     handlers = [a.args[0] for a in description if isinstance(a, RegisterEventHandler)]
     assert len(handlers) == 1 and isinstance(handlers[0], OnProcessExit)
     assert handlers[0].kwargs["target_action"] is procs[0]

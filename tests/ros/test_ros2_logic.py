@@ -28,9 +28,15 @@ def _cdr_round_trip(msg, msgtype: str):
 def _image(rgb: np.ndarray, encoding: str, sec: int, nanosec: int):
     data = rgb[:, :, ::-1] if encoding == "bgr8" else rgb
     hdr = T["std_msgs/msg/Header"](stamp=T["builtin_interfaces/msg/Time"](sec=sec, nanosec=nanosec), frame_id="cam")
-    return T["sensor_msgs/msg/Image"](header=hdr, height=rgb.shape[0], width=rgb.shape[1], encoding=encoding,
-                                      is_bigendian=0, step=rgb.shape[1] * 3,
-                                      data=np.ascontiguousarray(data).reshape(-1))
+    return T["sensor_msgs/msg/Image"](
+        header=hdr,
+        height=rgb.shape[0],
+        width=rgb.shape[1],
+        encoding=encoding,
+        is_bigendian=0,
+        step=rgb.shape[1] * 3,
+        data=np.ascontiguousarray(data).reshape(-1),
+    )
 
 
 @pytest.mark.parametrize("encoding", ["bgr8", "rgb8"])
@@ -39,8 +45,15 @@ def test_ros2_image_through_cdr_and_core_keeps_header_and_equals_enhance(encodin
     received = _cdr_round_trip(_image(rgb, encoding, 42, 123_456_789), "sensor_msgs/msg/Image")
     core = EnhancerCore({"method": "identity", "smoothing": False})
     out, _ = core.process_image(received, stamp_seconds(received.header.stamp))
-    msg = T["sensor_msgs/msg/Image"](header=received.header, height=out.height, width=out.width, encoding=out.encoding,
-                                     is_bigendian=out.is_bigendian, step=out.step, data=out.data)
+    msg = T["sensor_msgs/msg/Image"](
+        header=received.header,
+        height=out.height,
+        width=out.width,
+        encoding=out.encoding,
+        is_bigendian=out.is_bigendian,
+        step=out.step,
+        data=out.data,
+    )
     back = _cdr_round_trip(msg, "sensor_msgs/msg/Image")
     assert (back.header.stamp.sec, back.header.stamp.nanosec, back.header.frame_id) == (42, 123_456_789, "cam")
     assert back.encoding == encoding and back.step == 36
@@ -55,11 +68,15 @@ def test_ros2_compressed_image_through_cdr():
     rgb = np.random.default_rng(4).integers(0, 256, (8, 8, 3), dtype=np.uint8)
     ok, png = cv2.imencode(".png", rgb[:, :, ::-1])
     hdr = T["std_msgs/msg/Header"](stamp=T["builtin_interfaces/msg/Time"](sec=1, nanosec=0), frame_id="cam")
-    msg = _cdr_round_trip(T["sensor_msgs/msg/CompressedImage"](header=hdr, format="png", data=png.reshape(-1)),
-                          "sensor_msgs/msg/CompressedImage")
+    msg = _cdr_round_trip(
+        T["sensor_msgs/msg/CompressedImage"](header=hdr, format="png", data=png.reshape(-1)),
+        "sensor_msgs/msg/CompressedImage",
+    )
     fmt, data = EnhancerCore({"method": "identity"}).process_compressed(msg, 1.0)
-    out = _cdr_round_trip(T["sensor_msgs/msg/CompressedImage"](header=msg.header, format=fmt, data=data),
-                          "sensor_msgs/msg/CompressedImage")
+    out = _cdr_round_trip(
+        T["sensor_msgs/msg/CompressedImage"](header=msg.header, format=fmt, data=data),
+        "sensor_msgs/msg/CompressedImage",
+    )
     assert out.format == "bgr8; png compressed bgr8"
     np.testing.assert_array_equal(cv2.imdecode(out.data, cv2.IMREAD_COLOR)[:, :, ::-1], rgb)
 
@@ -74,8 +91,12 @@ def _load_node_module():
 def test_ros2_node_module_imports_without_rclpy_and_declares_ranges():
     node = _load_node_module()
     by_name = {p.name: node.descriptor_fields(p) for p in NODE_PARAMS}
-    assert by_name["time_constant"] == {"description": "smoothing time constant, seconds", "type": "double",
-                                        "range": (0.01, 60.0), "additional_constraints": ""}
+    assert by_name["time_constant"] == {
+        "description": "smoothing time constant, seconds",
+        "type": "double",
+        "range": (0.01, 60.0),
+        "additional_constraints": "",
+    }
     assert by_name["jpeg_quality"]["type"] == "integer" and by_name["jpeg_quality"]["range"] == (1, 100)
     assert by_name["smoothing"]["range"] is None and by_name["smoothing"]["type"] == "bool"
     assert "identity" in by_name["method"]["additional_constraints"]

@@ -99,8 +99,20 @@ class _Node:
 
 
 def _fake_ros2_modules() -> dict[str, types.ModuleType]:
-    mods = {n: types.ModuleType(n) for n in ("rclpy", "rclpy.node", "rclpy.qos", "rcl_interfaces", "rcl_interfaces.msg",
-                                              "sensor_msgs", "sensor_msgs.msg", "diagnostic_msgs", "diagnostic_msgs.msg")}
+    mods = {
+        n: types.ModuleType(n)
+        for n in (
+            "rclpy",
+            "rclpy.node",
+            "rclpy.qos",
+            "rcl_interfaces",
+            "rcl_interfaces.msg",
+            "sensor_msgs",
+            "sensor_msgs.msg",
+            "diagnostic_msgs",
+            "diagnostic_msgs.msg",
+        )
+    }
     mods["rclpy.node"].Node = _Node
     q = mods["rclpy.qos"]
     q.QoSProfile = lambda **kw: kw
@@ -133,8 +145,15 @@ def ros2_node(monkeypatch):
 def _ros2_image(rgb, sec):
     T = TS.types
     hdr = T["std_msgs/msg/Header"](stamp=T["builtin_interfaces/msg/Time"](sec=sec, nanosec=7), frame_id="cam")
-    msg = T["sensor_msgs/msg/Image"](header=hdr, height=rgb.shape[0], width=rgb.shape[1], encoding="rgb8",
-                                     is_bigendian=0, step=rgb.shape[1] * 3, data=rgb.reshape(-1))
+    msg = T["sensor_msgs/msg/Image"](
+        header=hdr,
+        height=rgb.shape[0],
+        width=rgb.shape[1],
+        encoding="rgb8",
+        is_bigendian=0,
+        step=rgb.shape[1] * 3,
+        data=rgb.reshape(-1),
+    )
     return TS.deserialize_cdr(TS.serialize_cdr(msg, "sensor_msgs/msg/Image"), "sensor_msgs/msg/Image")
 
 
@@ -171,7 +190,9 @@ def test_ros2_node_publishes_enhanced_frame_with_the_input_header(ros2_node):
     assert _wait(lambda: len(pub.sent) == 1)
     out = pub.sent[0]
     assert out.header is msg.header and out.encoding == "rgb8" and out.step == 24
-    np.testing.assert_array_equal(np.frombuffer(out.data, np.uint8).reshape(6, 8, 3), clearwater.enhance(rgb, "identity"))
+    np.testing.assert_array_equal(
+        np.frombuffer(out.data, np.uint8).reshape(6, 8, 3), clearwater.enhance(rgb, "identity")
+    )
     diag = node.pubs["/diagnostics"].sent[-1]
     assert diag.status[0].name == "clearwater: /camera/clearwater"
 

@@ -30,7 +30,9 @@ def _msg(arr: np.ndarray, encoding: str, *, pad: int = 0, bigendian: bool = Fals
     rows = np.ascontiguousarray(arr).reshape(h, -1).view(np.uint8)
     rows = np.concatenate([rows, np.full((h, pad), 0xAB, np.uint8)], axis=1)
     data = rows.tobytes() if data_type is bytes else rows.reshape(-1)
-    return SimpleNamespace(height=h, width=w, encoding=encoding, is_bigendian=int(bigendian), step=rows.shape[1], data=data)
+    return SimpleNamespace(
+        height=h, width=w, encoding=encoding, is_bigendian=int(bigendian), step=rows.shape[1], data=data
+    )
 
 
 @pytest.mark.parametrize("pad", [0, 5])
@@ -57,8 +59,16 @@ def test_encode_then_decode_round_trips_colour_encodings(encoding):
     like = DecodedImage(rgb, encoding, None)
     out = encode_image(rgb, like)
     assert out.encoding == encoding and out.data.dtype == np.uint8
-    back = decode_image(SimpleNamespace(height=5, width=4, encoding=out.encoding, is_bigendian=out.is_bigendian,
-                                        step=out.step, data=out.data.tobytes()))
+    back = decode_image(
+        SimpleNamespace(
+            height=5,
+            width=4,
+            encoding=out.encoding,
+            is_bigendian=out.is_bigendian,
+            step=out.step,
+            data=out.data.tobytes(),
+        )
+    )
     np.testing.assert_array_equal(back.rgb, rgb)
 
 

@@ -16,4 +16,3 @@ def test_keep_large_buffers_applies_on_glibc():
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert run.returncode == 0, run.stderr
     assert run.stdout.strip() == "True"
-

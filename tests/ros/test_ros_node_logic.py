@@ -209,8 +209,10 @@ def test_frame_worker_handles_newest_skips_idle_and_survives_errors():
         assert _wait(lambda: worker.diag.malformed == 1)
         worker.offer("boom")
         assert _wait(lambda: worker.diag.malformed == 2)
-        assert warnings == ["clearwater: skipping a malformed frame (unsupported encoding): image encoding 'x' is not supported",
-                            "clearwater: skipping a frame that failed (RuntimeError): method failed"]
+        assert warnings == [
+            "clearwater: skipping a malformed frame (unsupported encoding): image encoding 'x' is not supported",
+            "clearwater: skipping a frame that failed (RuntimeError): method failed",
+        ]
         wanted[0] = False
         worker.offer(4)
         assert _wait(lambda: worker.diag.idle == 1)
@@ -245,6 +247,7 @@ def _image_or_compressed(core: EnhancerCore):
             core.process_compressed(msg, 0.0)
         else:
             core.process_image(msg, 0.0)
+
     return handle
 
 

@@ -68,7 +68,9 @@ def test_fixed_transform_scores_zero_on_flat_frames_too():
 
 def test_meter_accumulates_like_the_function_and_resets():
     rng = np.random.default_rng(5)
-    pairs = [(f, np.clip(f.astype(int) + rng.integers(-20, 20), 0, 255).astype(np.uint8)) for f in map(_frame, range(6))]
+    pairs = [
+        (f, np.clip(f.astype(int) + rng.integers(-20, 20), 0, 255).astype(np.uint8)) for f in map(_frame, range(6))
+    ]
     meter = FlickerMeter()
     for inp, out in pairs:
         meter.update(inp, out)

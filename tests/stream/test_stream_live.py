@@ -96,8 +96,13 @@ def test_bad_sources_are_named_in_the_error(tmp_path):
 
 @pytest.mark.parametrize(
     "text, expected",
-    [("127.0.0.1:8080", ("127.0.0.1", 8080)), (":9000", ("127.0.0.1", 9000)), ("8081", ("127.0.0.1", 8081)),
-     ("0.0.0.0:80", ("0.0.0.0", 80)), ("[::1]:8080", ("::1", 8080))],
+    [
+        ("127.0.0.1:8080", ("127.0.0.1", 8080)),
+        (":9000", ("127.0.0.1", 9000)),
+        ("8081", ("127.0.0.1", 8081)),
+        ("0.0.0.0:80", ("0.0.0.0", 80)),
+        ("[::1]:8080", ("::1", 8080)),
+    ],
 )
 def test_parse_address(text, expected):
     assert parse_address(text) == expected
@@ -171,7 +176,9 @@ def test_slow_processing_drops_frames_instead_of_queueing(tmp_path):
 def _get(port: int, path: str, host: str | None, timeout: float = 10.0) -> tuple[int, bytes]:
     """A GET over a raw socket, with the Host header as given (None: no Host header)."""
     with socket.create_connection(("127.0.0.1", port), timeout=timeout) as s:
-        head = f"GET {path} HTTP/1.1\r\n" + (f"Host: {host}\r\n" if host is not None else "") + "Connection: close\r\n\r\n"
+        head = (
+            f"GET {path} HTTP/1.1\r\n" + (f"Host: {host}\r\n" if host is not None else "") + "Connection: close\r\n\r\n"
+        )
         s.sendall(head.encode())
         data = b""
         while True:
@@ -220,8 +227,12 @@ def test_client_disconnects_log_one_debug_line_and_no_traceback(live_server, cap
     port = server.server_address[1]
     with urllib.request.urlopen(server.url + "enhanced.jpg", timeout=10):  # frames are flowing
         pass
-    drops = [(path, read, reset) for path in ("/enhanced.mjpg", "/raw.jpg", "/", "/stats.json")
-             for read in (False, True) for reset in (True, False)]
+    drops = [
+        (path, read, reset)
+        for path in ("/enhanced.mjpg", "/raw.jpg", "/", "/stats.json")
+        for read in (False, True)
+        for reset in (True, False)
+    ]
     for path, read, reset in drops:
         _drop(port, path, read=read, reset=reset)
         time.sleep(0.1)

@@ -44,14 +44,23 @@ def test_smoothing_halves_the_default_methods_flicker_on_the_sample(datasets):
 
 
 #: Mean colour as the statistic, the frame returned as it is (test only): cuts are what is checked.
-MEAN = Method("test-mean", "-", "-", (), lambda image, stats: image.copy(),
-              estimate=lambda image: {"mean": image.reshape(-1, 3).mean(axis=0)})
+MEAN = Method(
+    "test-mean",
+    "-",
+    "-",
+    (),
+    lambda image, stats: image.copy(),
+    estimate=lambda image: {"mean": image.reshape(-1, 3).mean(axis=0)},
+)
 
 
 @pytest.mark.parametrize(
     "first, second",
-    [("uieb_challenging60/raw", "ruie_uccs/blue"), ("oceandark_lowlight/raw", "ruie_uccs/green"),
-     ("ruie_uccs/green", "ruie_uccs/blue")],
+    [
+        ("uieb_challenging60/raw", "ruie_uccs/blue"),
+        ("oceandark_lowlight/raw", "ruie_uccs/green"),
+        ("ruie_uccs/green", "ruie_uccs/blue"),
+    ],
 )
 def test_a_cut_between_real_scenes_restarts_the_average(datasets, first, second):
     a = read_image(sorted((datasets / first).iterdir())[0])

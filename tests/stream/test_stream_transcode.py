@@ -35,7 +35,9 @@ def make_clip(path: Path, *, frames: int = 20, size=(64, 48), rate: int = 10, au
             n = 16000 * frames // rate
             samples = (0.2 * np.sin(np.arange(n) * 0.05)).astype(np.float32)[None]
             for s in range(0, n, 1024):
-                af = av.AudioFrame.from_ndarray(np.ascontiguousarray(samples[:, s:s + 1024]), format="flt", layout="mono")
+                af = av.AudioFrame.from_ndarray(
+                    np.ascontiguousarray(samples[:, s : s + 1024]), format="flt", layout="mono"
+                )
                 af.sample_rate, af.pts = 16000, s
                 out.mux(a.encode(af))
             out.mux(a.encode(None))

@@ -49,7 +49,9 @@ def test_direct_signal_is_attenuated_on_lamp_and_camera_paths():
     water = "coastal-5C"
 
     def direct(turb):
-        return _lin(_render(0.6, depth, water=water, turbidity=turb)) - _lin(_render(0.0, depth, water=water, turbidity=turb))
+        return _lin(_render(0.6, depth, water=water, turbidity=turb)) - _lin(
+            _render(0.0, depth, water=water, turbidity=turb)
+        )
 
     lamp = LIGHTS["lamp"][0]
     d = 1.0
@@ -81,7 +83,11 @@ def test_lamp_light_falls_off_with_the_inverse_square_and_the_beam():
     np.testing.assert_allclose(ratio, expected_irradiance(1.0) / expected_irradiance(2.0), rtol=2e-3)
     # and the absolute level: J / pi * E
     reflectance = srgb_to_linear(np.float64(0.5))  # the clean image is sRGB-encoded
-    np.testing.assert_allclose(got[1], reflectance * expected_irradiance(2.0) / np.pi * (camera_rays(SIZE, fov_deg=40.0)[CY, CX, 2] ** 4), rtol=2e-3)
+    np.testing.assert_allclose(
+        got[1],
+        reflectance * expected_irradiance(2.0) / np.pi * (camera_rays(SIZE, fov_deg=40.0)[CY, CX, 2] ** 4),
+        rtol=2e-3,
+    )
 
 
 def test_backscatter_veils_a_black_scene_and_grows_with_turbidity():
@@ -104,8 +110,11 @@ def test_ambient_veiling_light_matches_b_inf_times_one_minus_transmission():
 
 def test_clear_water_without_lamps_shows_only_natural_vignetting():
     depth = distance_map("wall", SIZE, distance=1.0, tilt_deg=0.0, fov_deg=60.0)
-    got = _lin(render_underwater(_flat(1.0), depth, water="ocean-I", light="none", turbidity=1e-9, noise=0.0,
-                                 exposure=1.0, fov_deg=60.0))
+    got = _lin(
+        render_underwater(
+            _flat(1.0), depth, water="ocean-I", light="none", turbidity=1e-9, noise=0.0, exposure=1.0, fov_deg=60.0
+        )
+    )
     cos4 = camera_rays(SIZE, fov_deg=60.0)[..., 2] ** 4
     np.testing.assert_allclose(got, np.repeat(cos4[..., None], 3, axis=2), rtol=1e-4)
 

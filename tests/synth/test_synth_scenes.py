@@ -50,7 +50,9 @@ def test_colour_chart_values_match_colour_science_measured_chart():
         warnings.simplefilter("ignore")
         cc = colour.CCS_COLOURCHECKERS["ColorChecker24 - After November 2014"]
         xyy = np.array(list(cc.data.values()))
-        ref = colour.XYZ_to_sRGB(colour.xyY_to_XYZ(xyy), illuminant=cc.illuminant, chromatic_adaptation_transform="Bradford")
+        ref = colour.XYZ_to_sRGB(
+            colour.xyY_to_XYZ(xyy), illuminant=cc.illuminant, chromatic_adaptation_transform="Bradford"
+        )
         ours = np.array([v for _, v in COLORCHECKER_SRGB]) / 255.0
         lab_ours = colour.XYZ_to_Lab(colour.sRGB_to_XYZ(ours))
         lab_ref = colour.XYZ_to_Lab(colour.sRGB_to_XYZ(np.clip(ref, 0, 1)))

@@ -81,8 +81,13 @@ def _make_node(rclpy: Any) -> Any:
                 values[spec.name] = self.declare_parameter(spec.name, spec.default, _descriptor(spec)).value
             self.core = EnhancerCore(values)  # invalid start values raise: fail at launch
             self.diag = Diagnostics()
-            self.worker = FrameWorker(self._publish_frame, wanted=self.wanted, warn=self.get_logger().warning,
-                                      diag=self.diag, warn_period=_WARN_PERIOD_S)
+            self.worker = FrameWorker(
+                self._publish_frame,
+                wanted=self.wanted,
+                warn=self.get_logger().warning,
+                diag=self.diag,
+                warn_period=_WARN_PERIOD_S,
+            )
             self.pub = self.create_publisher(Image, "image_enhanced", pub_qos)
             self.pub_c = self.create_publisher(CompressedImage, "image_enhanced/compressed", pub_qos)
             self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 1)
@@ -94,7 +99,8 @@ def _make_node(rclpy: Any) -> Any:
 
         def wanted(self) -> bool:
             return self.pub.get_subscription_count() > 0 or (
-                self.core.values["publish_compressed"] and self.pub_c.get_subscription_count() > 0)
+                self.core.values["publish_compressed"] and self.pub_c.get_subscription_count() > 0
+            )
 
         def _on_set(self, params: Sequence[Any]) -> Any:
             try:
@@ -110,8 +116,17 @@ def _make_node(rclpy: Any) -> Any:
             out, rgb = self.core.process_image(msg, stamp_seconds(msg.header.stamp))
             data = array.array("B")
             data.frombytes(out.data)
-            self.pub.publish(Image(header=msg.header, height=out.height, width=out.width, encoding=out.encoding,
-                                   is_bigendian=out.is_bigendian, step=out.step, data=data))
+            self.pub.publish(
+                Image(
+                    header=msg.header,
+                    height=out.height,
+                    width=out.width,
+                    encoding=out.encoding,
+                    is_bigendian=out.is_bigendian,
+                    step=out.step,
+                    data=data,
+                )
+            )
             if self.core.values["publish_compressed"] and self.pub_c.get_subscription_count() > 0:
                 fmt, jpeg = self.core.compress(rgb)
                 cdata = array.array("B")
@@ -129,9 +144,13 @@ def _make_node(rclpy: Any) -> Any:
                 self.destroy_subscription(self.sub)
                 self.sub = None
             rep = self.diag.report(method=self.core.method, subscribed=want)
-            status = DiagnosticStatus(level=bytes([rep.level]), name=f"clearwater: {self.get_fully_qualified_name()}",
-                                      message=rep.message, hardware_id=f"{self.get_namespace().rstrip('/')}/image_raw",
-                                      values=[KeyValue(key=k, value=v) for k, v in rep.values])
+            status = DiagnosticStatus(
+                level=bytes([rep.level]),
+                name=f"clearwater: {self.get_fully_qualified_name()}",
+                message=rep.message,
+                hardware_id=f"{self.get_namespace().rstrip('/')}/image_raw",
+                values=[KeyValue(key=k, value=v) for k, v in rep.values],
+            )
             arr = DiagnosticArray(status=[status])
             arr.header.stamp = self.get_clock().now().to_msg()
             self.pub_diag.publish(arr)

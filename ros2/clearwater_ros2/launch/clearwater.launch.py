@@ -32,9 +32,11 @@ def generate_launch_description():
         parameters=[params, {"method": LaunchConfiguration("method")}],
         output="screen",
     )
-    return LaunchDescription([
-        DeclareLaunchArgument("namespace", default_value="camera", description="the camera's namespace"),
-        DeclareLaunchArgument("method", default_value="clearwater", description="enhancement method"),
-        warmup,
-        RegisterEventHandler(OnProcessExit(target_action=warmup, on_exit=[node])),
-    ])
+    return LaunchDescription(
+        [
+            DeclareLaunchArgument("namespace", default_value="camera", description="the camera's namespace"),
+            DeclareLaunchArgument("method", default_value="clearwater", description="enhancement method"),
+            warmup,
+            RegisterEventHandler(OnProcessExit(target_action=warmup, on_exit=[node])),
+        ]
+    )

@@ -28,7 +28,16 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-__all__ = ["Item", "Dataset", "find_dataset", "video_dataset", "list_images", "IMAGE_SUFFIXES", "VIDEO_SUFFIXES", "LAYOUTS"]
+__all__ = [
+    "Item",
+    "Dataset",
+    "find_dataset",
+    "video_dataset",
+    "list_images",
+    "IMAGE_SUFFIXES",
+    "VIDEO_SUFFIXES",
+    "LAYOUTS",
+]
 
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".webp")
 VIDEO_SUFFIXES = (".mp4", ".mkv", ".mov", ".avi", ".webm")
@@ -68,16 +77,22 @@ class Dataset:
 def _natural_key(path: Path) -> list:
     """Numbers compared as numbers, so ``2.png`` sorts before ``10.png``; folders after files."""
     parts = path.parts
-    return [(i != len(parts) - 1, [(0, int(t), "") if t.isdigit() else (1, 0, t.lower()) for t in re.split(r"(\d+)", part)])
-            for i, part in enumerate(parts)]
+    return [
+        (i != len(parts) - 1, [(0, int(t), "") if t.isdigit() else (1, 0, t.lower()) for t in re.split(r"(\d+)", part)])
+        for i, part in enumerate(parts)
+    ]
 
 
 def list_images(folder: Path) -> list[Path]:
     """Image files under ``folder`` (recursive, in natural order, hidden files skipped)."""
     return sorted(
-        (p
-         for p in folder.rglob("*")
-         if p.is_file() and p.suffix.lower() in IMAGE_SUFFIXES and not any(part.startswith(".") for part in p.relative_to(folder).parts)),
+        (
+            p
+            for p in folder.rglob("*")
+            if p.is_file()
+            and p.suffix.lower() in IMAGE_SUFFIXES
+            and not any(part.startswith(".") for part in p.relative_to(folder).parts)
+        ),
         key=lambda p: _natural_key(p.relative_to(folder)),
     )
 

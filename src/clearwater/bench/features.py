@@ -21,7 +21,14 @@ from typing import Iterable
 import cv2
 import numpy as np
 
-__all__ = ["DETECTORS", "detectors_available", "count_homography_inliers", "feature_matches", "synthetic_view", "consecutive_matches"]
+__all__ = [
+    "DETECTORS",
+    "detectors_available",
+    "count_homography_inliers",
+    "feature_matches",
+    "synthetic_view",
+    "consecutive_matches",
+]
 
 DETECTORS = ("orb", "sift")
 _RATIO = 0.8
@@ -49,7 +56,9 @@ def _gray(image: np.ndarray) -> np.ndarray:
     return cv2.cvtColor(image, cv2.COLOR_RGB2GRAY)
 
 
-def count_homography_inliers(image_a: np.ndarray, image_b: np.ndarray, *, detector: str = "orb", max_features: int = 2000) -> int:
+def count_homography_inliers(
+    image_a: np.ndarray, image_b: np.ndarray, *, detector: str = "orb", max_features: int = 2000
+) -> int:
     """Number of ratio-test matches between two RGB uint8 images that are RANSAC homography inliers.
 
     Returns 0 when fewer than 4 matches survive the ratio test (no homography can be fitted).
@@ -80,7 +89,9 @@ def synthetic_view(image: np.ndarray) -> np.ndarray:
     return cv2.warpPerspective(image, hom, (w, h), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REFLECT)
 
 
-def feature_matches(raw: np.ndarray, enhance, *, other: np.ndarray | None = None, detectors: Iterable[str] | None = None) -> dict[str, tuple[int, int]]:
+def feature_matches(
+    raw: np.ndarray, enhance, *, other: np.ndarray | None = None, detectors: Iterable[str] | None = None
+) -> dict[str, tuple[int, int]]:
     """Inliers between two views, raw against enhanced: ``{detector: (raw, enhanced)}``.
 
     ``other`` is the second raw view (the next video frame); by default the fixed

@@ -25,7 +25,13 @@ __all__ = ["write_report", "GRID_LIMIT"]
 #: Images per dataset shown in the thumbnail grid (the tables use every image).
 GRID_LIMIT = 12
 _TABLE_METRICS = ("uiqm", "uciqe", "psnr", "ssim", "ciede2000", "orb_matches", "sift_matches", "ms", "ms_per_mp")
-_LABELS = {"ms": "ms / image", "ms_per_mp": "ms / MP", "orb_matches": "ORB inliers", "sift_matches": "SIFT inliers", "ciede2000": "CIEDE2000"}
+_LABELS = {
+    "ms": "ms / image",
+    "ms_per_mp": "ms / MP",
+    "orb_matches": "ORB inliers",
+    "sift_matches": "SIFT inliers",
+    "ciede2000": "CIEDE2000",
+}
 
 
 def _rel(path: str, outdir: Path) -> str:
@@ -35,7 +41,11 @@ def _rel(path: str, outdir: Path) -> str:
 def _cell(value, digits=4) -> str:
     if value is None:
         return '<td data-v="">-</td>'
-    return f'<td data-v="{value:.10g}">{value:.{digits}g}</td>' if isinstance(value, float) else f'<td data-v="{value}">{value}</td>'
+    return (
+        f'<td data-v="{value:.10g}">{value:.{digits}g}</td>'
+        if isinstance(value, float)
+        else f'<td data-v="{value}">{value}</td>'
+    )
 
 
 def _summary_table(ds: str, by: dict, methods: list[str]) -> str:
@@ -70,7 +80,9 @@ def _caption(rec: dict) -> str:
 def _grid(ds: str, records: dict, images: list[str], methods: list[str], outdir: Path) -> str:
     cols = [m for m in methods]
     has_ref = any("reference_files" in records.get((ds, im, INPUT), {}) for im in images)
-    head = "".join(f"<th>{escape('input' if m == INPUT else m)}</th>" for m in cols) + ("<th>reference</th>" if has_ref else "")
+    head = "".join(f"<th>{escape('input' if m == INPUT else m)}</th>" for m in cols) + (
+        "<th>reference</th>" if has_ref else ""
+    )
     rows = []
     for im in images[:GRID_LIMIT]:
         cells = [f'<td class="rowname">{escape(im)}</td>']
@@ -89,10 +101,15 @@ def _grid(ds: str, records: dict, images: list[str], methods: list[str], outdir:
             rf = inp.get("reference_files")
             cells.append(
                 f'<td><img src="{escape(_rel(rf["thumb"], outdir))}" data-view="{escape(_rel(rf["view"], outdir))}" data-caption="reference - {escape(im)}" alt="reference {escape(im)}"></td>'
-                if rf else "<td>-</td>"
+                if rf
+                else "<td>-</td>"
             )
         rows.append("<tr>" + "".join(cells) + "</tr>")
-    more = f'<p class="muted">Showing {min(len(images), GRID_LIMIT)} of {len(images)} images; the tables use all of them.</p>' if len(images) > GRID_LIMIT else ""
+    more = (
+        f'<p class="muted">Showing {min(len(images), GRID_LIMIT)} of {len(images)} images; the tables use all of them.</p>'
+        if len(images) > GRID_LIMIT
+        else ""
+    )
     return f'<div class="grid"><table><thead><tr><th></th>{head}</tr></thead><tbody>{"".join(rows)}</tbody></table></div>{more}'
 
 
@@ -109,7 +126,9 @@ def _histograms(ds: str, records: dict, image: str, methods: list[str]) -> str:
     return f'<h3>RGB histograms of {escape(image)}, before and after</h3><div class="hists">{"".join(figs)}</div>'
 
 
-def write_report(outdir: Path, records: list[dict], summary: list[dict], *, datasets: list, settings, failures: list[str]) -> Path:
+def write_report(
+    outdir: Path, records: list[dict], summary: list[dict], *, datasets: list, settings, failures: list[str]
+) -> Path:
     """Write ``report.html`` (and ``assets/``) into ``outdir``; return its path."""
     outdir = Path(outdir)
     assets = outdir / "assets"
@@ -132,9 +151,14 @@ def write_report(outdir: Path, records: list[dict], summary: list[dict], *, data
         ykey = "psnr" if ds.paired else "uiqm"
         points = [
             (m, by[(ds.name, m)].get("ms_per_mp", {}).get("mean"), by[(ds.name, m)].get(ykey, {}).get("mean"))
-            for m in methods_seen if (ds.name, m) in by
+            for m in methods_seen
+            if (ds.name, m) in by
         ]
-        kind = "paired: full-reference metrics against its references" if ds.paired else "unpaired: no-reference metrics only"
+        kind = (
+            "paired: full-reference metrics against its references"
+            if ds.paired
+            else "unpaired: no-reference metrics only"
+        )
         if ds.layout == "video":
             kind = "frames sampled from a video: feature inliers are counted between consecutive frames"
         sections.append(
@@ -148,19 +172,23 @@ def write_report(outdir: Path, records: list[dict], summary: list[dict], *, data
         )
     fail_html = ""
     if failures:
-        fail_html = '<section><h2>Failures</h2><ul class="failures">' + "".join(f"<li>{escape(f)}</li>" for f in failures) + "</ul></section>"
+        fail_html = (
+            '<section><h2>Failures</h2><ul class="failures">'
+            + "".join(f"<li>{escape(f)}</li>" for f in failures)
+            + "</ul></section>"
+        )
     resize = f"{settings.resize[0]}x{settings.resize[1]}" if settings.resize else "none (full resolution)"
     html = f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><meta name="viewport" content="width=device-width,initial-scale=1">
 <title>clearwater benchmark report</title><link rel="stylesheet" href="assets/report.css"></head>
 <body><header><h1>clearwater benchmark</h1>
-<p>{len(datasets)} dataset(s), {len(methods_seen)} method(s), made {_dt.datetime.now().strftime('%Y-%m-%d %H:%M')}.</p>
+<p>{len(datasets)} dataset(s), {len(methods_seen)} method(s), made {_dt.datetime.now().strftime("%Y-%m-%d %H:%M")}.</p>
 <p>Metric variants: UIQM <code>{escape(settings.uiqm_variant)}</code>, UCIQE <code>{escape(settings.uciqe_variant)}</code>; PSNR on RGB 0..255; SSIM scikit-image (RGB, data range 255); CIEDE2000 mean over pixels (CIE Lab, D65); resize before scoring: {escape(resize)}.
 Feature inliers: ORB/SIFT matches surviving a RANSAC homography between each image and a fixed synthetic second view, each enhanced separately. Time: one warm run per image.</p>
-<nav>{''.join(nav)}</nav></header>
+<nav>{"".join(nav)}</nav></header>
 <main>
-<section><h2>Methods</h2><div class="chips">{''.join(f'<span>{escape(m)}</span>' for m in methods_seen)}</div></section>
-{''.join(sections)}{fail_html}
+<section><h2>Methods</h2><div class="chips">{"".join(f"<span>{escape(m)}</span>" for m in methods_seen)}</div></section>
+{"".join(sections)}{fail_html}
 </main>
 <div id="lightbox" role="dialog" aria-label="larger view"><img alt="larger view"><p></p></div>
 <script src="assets/report.js"></script></body></html>

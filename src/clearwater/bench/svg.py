@@ -14,14 +14,19 @@ def histogram_svg(hist: list[list[float]], *, width: int = 180, height: int = 70
     """Three polylines (R, G, B) of a normalised histogram; the y axis is shared by the channels."""
     peak = max((max(ch) for ch in hist), default=0.0) or 1.0
     bins = len(hist[0]) if hist else 1
-    parts = [f'<svg class="hist" viewBox="0 0 {width} {height}" width="{width}" height="{height}" role="img" aria-label="{escape(title)} RGB histogram">']
+    parts = [
+        f'<svg class="hist" viewBox="0 0 {width} {height}" width="{width}" height="{height}" role="img" aria-label="{escape(title)} RGB histogram">'
+    ]
     parts.append(f'<rect x="0" y="0" width="{width}" height="{height}" fill="#fafafa" stroke="#ddd"/>')
     top = 16 if title else 4  # a band for the title, so a tall first bin never hides it
     for colour, ch in zip(_COLOURS, hist):
         pts = " ".join(
-            f"{(i + 0.5) * width / bins:.1f},{height - 2 - (v / peak) * (height - 2 - top):.1f}" for i, v in enumerate(ch)
+            f"{(i + 0.5) * width / bins:.1f},{height - 2 - (v / peak) * (height - 2 - top):.1f}"
+            for i, v in enumerate(ch)
         )
-        parts.append(f'<polyline points="{pts}" fill="none" stroke="{colour}" stroke-width="1.5" stroke-opacity="0.85"/>')
+        parts.append(
+            f'<polyline points="{pts}" fill="none" stroke="{colour}" stroke-width="1.5" stroke-opacity="0.85"/>'
+        )
     if title:
         parts.append(f'<text x="4" y="11" font-size="10" fill="#444">{escape(title)}</text>')
     parts.append("</svg>")
@@ -44,8 +49,16 @@ def _log_ticks(lo: float, hi: float) -> list[float]:
 #: Upper bound of a glyph's advance at the labels' 9.5 px sans-serif, for collision boxes.
 _LABEL_CHAR_PX = 5.6
 #: Where a label may go around its point: (dx, dy of the baseline, text-anchor), in order.
-_LABEL_SPOTS = ((6, -5, "start"), (-6, -5, "end"), (6, 12, "start"), (-6, 12, "end"),
-                (6, -15, "start"), (-6, -15, "end"), (6, 22, "start"), (-6, 22, "end"))
+_LABEL_SPOTS = (
+    (6, -5, "start"),
+    (-6, -5, "end"),
+    (6, 12, "start"),
+    (-6, 12, "end"),
+    (6, -15, "start"),
+    (-6, -15, "end"),
+    (6, 22, "start"),
+    (-6, 22, "end"),
+)
 
 
 def _label_spot(name: str, px: float, py: float, placed: list, bounds: tuple) -> tuple[float, float, str] | None:
@@ -67,7 +80,15 @@ def _label_spot(name: str, px: float, py: float, placed: list, bounds: tuple) ->
     return None
 
 
-def scatter_svg(points: list[tuple[str, float, float]], *, x_label: str, y_label: str, width: int = 640, height: int = 380, log_x: bool = True) -> str:
+def scatter_svg(
+    points: list[tuple[str, float, float]],
+    *,
+    x_label: str,
+    y_label: str,
+    width: int = 640,
+    height: int = 380,
+    log_x: bool = True,
+) -> str:
     """Labelled points (name, x, y); x on a log scale (speed spans decades)."""
     pts = [(n, x, y) for n, x, y in points if x is not None and y is not None and x > 0 and math.isfinite(y)]
     if not pts:
@@ -85,29 +106,43 @@ def scatter_svg(points: list[tuple[str, float, float]], *, x_label: str, y_label
     x0, x1, y0, y1 = x0 - padx, x1 + padx, y0 - pady, y1 + pady
     sx = lambda v: ml + (fx(v) - x0) / (x1 - x0) * (width - ml - mr)
     sy = lambda v: height - mb - (v - y0) / (y1 - y0) * (height - mt - mb)
-    out = [f'<svg class="scatter" viewBox="0 0 {width} {height}" width="{width}" height="{height}" role="img" aria-label="{escape(y_label)} against {escape(x_label)}">']
-    out.append(f'<rect x="{ml}" y="{mt}" width="{width - ml - mr}" height="{height - mt - mb}" fill="#fcfcfc" stroke="#ccc"/>')
+    out = [
+        f'<svg class="scatter" viewBox="0 0 {width} {height}" width="{width}" height="{height}" role="img" aria-label="{escape(y_label)} against {escape(x_label)}">'
+    ]
+    out.append(
+        f'<rect x="{ml}" y="{mt}" width="{width - ml - mr}" height="{height - mt - mb}" fill="#fcfcfc" stroke="#ccc"/>'
+    )
     if log_x:
         for t in _log_ticks(x0, x1):
             if x0 <= t <= x1:
                 px = ml + (t - x0) / (x1 - x0) * (width - ml - mr)
                 out.append(f'<line x1="{px:.1f}" y1="{mt}" x2="{px:.1f}" y2="{height - mb}" stroke="#eee"/>')
-                out.append(f'<text x="{px:.1f}" y="{height - mb + 14}" font-size="10" text-anchor="middle" fill="#555">{10 ** t:.4g}</text>')
+                out.append(
+                    f'<text x="{px:.1f}" y="{height - mb + 14}" font-size="10" text-anchor="middle" fill="#555">{10**t:.4g}</text>'
+                )
     for k in range(5):
         v = y0 + (y1 - y0) * k / 4
         py = sy(v)
         out.append(f'<line x1="{ml}" y1="{py:.1f}" x2="{width - mr}" y2="{py:.1f}" stroke="#eee"/>')
         out.append(f'<text x="{ml - 6}" y="{py + 3:.1f}" font-size="10" text-anchor="end" fill="#555">{v:.3g}</text>')
-    out.append(f'<text x="{(ml + width - mr) / 2}" y="{height - 8}" font-size="11" text-anchor="middle" fill="#333">{escape(x_label)}</text>')
-    out.append(f'<text x="14" y="{(mt + height - mb) / 2}" font-size="11" text-anchor="middle" fill="#333" transform="rotate(-90 14 {(mt + height - mb) / 2})">{escape(y_label)}</text>')
+    out.append(
+        f'<text x="{(ml + width - mr) / 2}" y="{height - 8}" font-size="11" text-anchor="middle" fill="#333">{escape(x_label)}</text>'
+    )
+    out.append(
+        f'<text x="14" y="{(mt + height - mb) / 2}" font-size="11" text-anchor="middle" fill="#333" transform="rotate(-90 14 {(mt + height - mb) / 2})">{escape(y_label)}</text>'
+    )
     placed: list[tuple[float, float, float, float]] = []
     for name, x, y in pts:
         px, py = sx(x), sy(y)
-        out.append(f'<g class="pt"><circle cx="{px:.1f}" cy="{py:.1f}" r="4" fill="#1565c0" fill-opacity="0.8"><title>{escape(name)}: {y:.4g} at {x:.3g}</title></circle>')
+        out.append(
+            f'<g class="pt"><circle cx="{px:.1f}" cy="{py:.1f}" r="4" fill="#1565c0" fill-opacity="0.8"><title>{escape(name)}: {y:.4g} at {x:.3g}</title></circle>'
+        )
         spot = _label_spot(name, px, py, placed, (0.0, 0.0, float(width), float(height - mb)))
         if spot is not None:  # a crowded point keeps its tooltip rather than a label over another
             tx, ty, anchor = spot
-            out.append(f'<text x="{tx:.1f}" y="{ty:.1f}" font-size="9.5" text-anchor="{anchor}" fill="#222">{escape(name)}</text>')
+            out.append(
+                f'<text x="{tx:.1f}" y="{ty:.1f}" font-size="9.5" text-anchor="{anchor}" fill="#222">{escape(name)}</text>'
+            )
         out.append("</g>")
     out.append("</svg>")
     return "".join(out)

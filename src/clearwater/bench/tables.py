@@ -18,14 +18,46 @@ import numpy as np
 
 from .runner import INPUT
 
-__all__ = ["tidy_rows", "summarise", "write_csv", "write_markdown", "thesis_tables", "QUALITY_METRICS", "HIGHER_IS_BETTER"]
+__all__ = [
+    "tidy_rows",
+    "summarise",
+    "write_csv",
+    "write_markdown",
+    "thesis_tables",
+    "QUALITY_METRICS",
+    "HIGHER_IS_BETTER",
+]
 
 #: Columns of the quality tables, in order; the names are those of ``clearwater metrics``.
-QUALITY_METRICS = ("uiqm", "uicm", "uism", "uiconm", "uciqe", "psnr", "ssim", "ciede2000", "orb_matches", "sift_matches")
+QUALITY_METRICS = (
+    "uiqm",
+    "uicm",
+    "uism",
+    "uiconm",
+    "uciqe",
+    "psnr",
+    "ssim",
+    "ciede2000",
+    "orb_matches",
+    "sift_matches",
+)
 HIGHER_IS_BETTER = {
-    "uiqm": True, "uicm": True, "uism": True, "uiconm": True, "uciqe": True, "sigma_c": True, "con_l": True, "mu_s": True,
-    "psnr": True, "ssim": True, "ciede2000": False, "mse": False, "ms": False, "ms_per_mp": False,
-    "orb_matches": True, "sift_matches": True,
+    "uiqm": True,
+    "uicm": True,
+    "uism": True,
+    "uiconm": True,
+    "uciqe": True,
+    "sigma_c": True,
+    "con_l": True,
+    "mu_s": True,
+    "psnr": True,
+    "ssim": True,
+    "ciede2000": False,
+    "mse": False,
+    "ms": False,
+    "ms_per_mp": False,
+    "orb_matches": True,
+    "sift_matches": True,
 }
 _SKIP = {"uiqm_variant", "uciqe_variant", "image"}
 
@@ -36,7 +68,9 @@ def tidy_rows(records: Iterable[dict]) -> list[dict]:
         for metric, value in r["metrics"].items():
             if metric in _SKIP or isinstance(value, str):
                 continue
-            rows.append({"dataset": r["dataset"], "image": r["image"], "method": r["method"], "metric": metric, "value": value})
+            rows.append(
+                {"dataset": r["dataset"], "image": r["image"], "method": r["method"], "metric": metric, "value": value}
+            )
     rows.sort(key=lambda x: (x["dataset"], x["method"] != INPUT, x["method"], x["image"], x["metric"]))
     return rows
 
@@ -47,16 +81,23 @@ def summarise(rows: Iterable[dict]) -> list[dict]:
     for row in rows:
         groups[(row["dataset"], row["method"], row["metric"])].append(row["value"])
     out = []
-    for (ds, method, metric), values in sorted(groups.items(), key=lambda kv: (kv[0][0], kv[0][1] != INPUT, kv[0][1], kv[0][2])):
+    for (ds, method, metric), values in sorted(
+        groups.items(), key=lambda kv: (kv[0][0], kv[0][1] != INPUT, kv[0][1], kv[0][2])
+    ):
         good = np.array([v for v in values if v is not None and math.isfinite(v)], dtype=np.float64)
         n = good.size
-        out.append({
-            "dataset": ds, "method": method, "metric": metric,
-            "mean": float(good.mean()) if n else None,
-            "std": float(good.std(ddof=1)) if n > 1 else (0.0 if n == 1 else None),
-            "median": float(np.median(good)) if n else None,
-            "count": int(n), "left_out": len(values) - int(n),
-        })
+        out.append(
+            {
+                "dataset": ds,
+                "method": method,
+                "metric": metric,
+                "mean": float(good.mean()) if n else None,
+                "std": float(good.std(ddof=1)) if n > 1 else (0.0 if n == 1 else None),
+                "median": float(np.median(good)) if n else None,
+                "count": int(n),
+                "left_out": len(values) - int(n),
+            }
+        )
     return out
 
 
@@ -101,12 +142,16 @@ def thesis_tables(summary: list[dict]) -> dict[str, tuple[list[dict], list[str]]
             originals.append(row)
             continue
         if "ms" in metrics:
-            timing.append({
-                "dataset": ds, "method": method,
-                "ms_per_image": metrics["ms"]["mean"], "median_ms": metrics["ms"]["median"],
-                "ms_per_megapixel": metrics["ms_per_mp"]["mean"] if "ms_per_mp" in metrics else None,
-                "images": metrics["ms"]["count"],
-            })
+            timing.append(
+                {
+                    "dataset": ds,
+                    "method": method,
+                    "ms_per_image": metrics["ms"]["mean"],
+                    "median_ms": metrics["ms"]["median"],
+                    "ms_per_megapixel": metrics["ms_per_mp"]["mean"] if "ms_per_mp" in metrics else None,
+                    "images": metrics["ms"]["count"],
+                }
+            )
         row = {"dataset": ds, "method": method}
         row.update({m: metrics[m]["mean"] for m in present if m in metrics})
         enhanced.append(row)

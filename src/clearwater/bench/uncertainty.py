@@ -64,8 +64,14 @@ def _resampled_means(v: np.ndarray, groups: Sequence[int] | None, resamples: int
     return (draws @ sums) / (draws @ counts)
 
 
-def bootstrap_mean(values: Sequence[float], *, groups: Sequence[int] | None = None, level: float = 0.95,
-                   resamples: int = 10000, seed: int = 0) -> Interval:
+def bootstrap_mean(
+    values: Sequence[float],
+    *,
+    groups: Sequence[int] | None = None,
+    level: float = 0.95,
+    resamples: int = 10000,
+    seed: int = 0,
+) -> Interval:
     """The mean of ``values`` and its percentile bootstrap interval at ``level``.
 
     ``groups`` (one label per value) resamples whole groups instead of single values.

@@ -19,7 +19,9 @@ def parse_size(text: str, *, option: str = "--size") -> tuple[int, int]:
     """Parse ``WxH`` (e.g. ``1920x1080``) into ``(W, H)``; BadParameter names the option."""
     m = re.fullmatch(r"\s*(\d+)\s*[xX]\s*(\d+)\s*", text or "")
     if not m or int(m.group(1)) < 1 or int(m.group(2)) < 1:
-        raise typer.BadParameter(f"expected WxH with positive integers (e.g. 1920x1080), got {text!r}", param_hint=option)
+        raise typer.BadParameter(
+            f"expected WxH with positive integers (e.g. 1920x1080), got {text!r}", param_hint=option
+        )
     return int(m.group(1)), int(m.group(2))
 
 

@@ -42,8 +42,9 @@ def register(app: typer.Typer) -> None:
                 except (ValueError, KeyError) as exc:
                     raise fail(f"--method: {exc}") from None
         with console.status("rendering the demo...") as status:
-            result = build_demo(output, size=wh, methods=chosen, seed=seed,
-                                progress=lambda msg: status.update(f"rendering {msg}..."))
+            result = build_demo(
+                output, size=wh, methods=chosen, seed=seed, progress=lambda msg: status.update(f"rendering {msg}...")
+            )
         for m, why in result.missing_methods.items():
             console.print(f"[yellow]note:[/] {escape(f'method {m} left out: {why}')}", highlight=False)
         console.print(f"demo written in {result.seconds:.1f} s", highlight=False)

@@ -119,8 +119,12 @@ def register(app: typer.Typer) -> None:
         reference: Path | None = typer.Option(
             None, "--reference", help="Folder of reference images, paired by file name (stem, any extension)."
         ),
-        uiqm_variant: str = typer.Option("funiegan", "--uiqm-variant", help=f"UIQM variant: one of {', '.join(UIQM_VARIANTS)}."),
-        uciqe_variant: str = typer.Option("matlab", "--uciqe-variant", help=f"UCIQE variant: one of {', '.join(UCIQE_VARIANTS)}."),
+        uiqm_variant: str = typer.Option(
+            "funiegan", "--uiqm-variant", help=f"UIQM variant: one of {', '.join(UIQM_VARIANTS)}."
+        ),
+        uciqe_variant: str = typer.Option(
+            "matlab", "--uciqe-variant", help=f"UCIQE variant: one of {', '.join(UCIQE_VARIANTS)}."
+        ),
         resize: str | None = typer.Option(None, "--resize", help="Score at WxH (e.g. 256x256), Pillow bicubic."),
         fmt: str = typer.Option("table", "--format", help="Output format: table, csv or jsonl."),
         output: Path | None = typer.Option(None, "-o", "--output", help="Write to FILE instead of stdout."),
@@ -130,9 +134,13 @@ def register(app: typer.Typer) -> None:
     ) -> None:
         """Score images with UIQM and UCIQE, and PSNR, SSIM, CIEDE2000 against references."""
         if uiqm_variant not in UIQM_VARIANTS:
-            raise typer.BadParameter(f"expected one of {', '.join(UIQM_VARIANTS)}, got {uiqm_variant!r}", param_hint="--uiqm-variant")
+            raise typer.BadParameter(
+                f"expected one of {', '.join(UIQM_VARIANTS)}, got {uiqm_variant!r}", param_hint="--uiqm-variant"
+            )
         if uciqe_variant not in UCIQE_VARIANTS:
-            raise typer.BadParameter(f"expected one of {', '.join(UCIQE_VARIANTS)}, got {uciqe_variant!r}", param_hint="--uciqe-variant")
+            raise typer.BadParameter(
+                f"expected one of {', '.join(UCIQE_VARIANTS)}, got {uciqe_variant!r}", param_hint="--uciqe-variant"
+            )
         if fmt not in FORMATS:
             raise typer.BadParameter(f"expected one of {', '.join(FORMATS)}, got {fmt!r}", param_hint="--format")
         size = parse_size(resize, option="--resize") if resize is not None else None
@@ -151,7 +159,9 @@ def register(app: typer.Typer) -> None:
         for entry in sorted(skipped, key=_natural_key):
             console.print(f"[yellow]skipped:[/] {escape(entry)}", highlight=False)
         if not files:
-            raise fail(f"no images found in {', '.join(map(str, paths))} (looked for {', '.join(sorted(IMAGE_SUFFIXES))})")
+            raise fail(
+                f"no images found in {', '.join(map(str, paths))} (looked for {', '.join(sorted(IMAGE_SUFFIXES))})"
+            )
 
         records: list[dict] = []
         errors: list[str] = []
@@ -188,10 +198,14 @@ def register(app: typer.Typer) -> None:
                             ref_image = read_image(matches[0], allow_corrupt=allow_corrupt)
                         except Exception as exc:
                             errors.append(_why(matches[0], exc))
-                            console.print(f"[bold red]error:[/] reference {escape(_why(matches[0], exc))}", highlight=False)
+                            console.print(
+                                f"[bold red]error:[/] reference {escape(_why(matches[0], exc))}", highlight=False
+                            )
                             notes.append(f"reference unreadable: {_why(matches[0], exc)}")
                 try:
-                    result = score(image, ref_image, uiqm_variant=uiqm_variant, uciqe_variant=uciqe_variant, resize=size)
+                    result = score(
+                        image, ref_image, uiqm_variant=uiqm_variant, uciqe_variant=uciqe_variant, resize=size
+                    )
                 except ValueError as exc:  # an image outside the contract (the reader's job, but never crash a batch)
                     errors.append(_why(f, exc))
                     console.print(f"[bold red]error:[/] {escape(_why(f, exc))}", highlight=False)
@@ -221,7 +235,11 @@ def _render(records: list[dict], fmt: str, with_reference: bool, uiqm_variant: s
         writer = csv.writer(buf, lineterminator="\n")
         writer.writerow(["image", *SCORE_KEYS])
         for r in records:
-            row = [r["image"]] + ["" if r[k] is None else r[k] for k in SCORE_KEYS if k != "notes"] + ["; ".join(r["notes"])]
+            row = (
+                [r["image"]]
+                + ["" if r[k] is None else r[k] for k in SCORE_KEYS if k != "notes"]
+                + ["; ".join(r["notes"])]
+            )
             writer.writerow(row)
         return buf.getvalue()
     buf = io.StringIO()

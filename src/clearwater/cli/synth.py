@@ -68,8 +68,10 @@ def _clear_previous_run(output: Path, raw_dir: Path, ref_dir: Path, *, overwrite
     if not previous:
         return
     if not overwrite:
-        raise _fail(f"-o {output} already holds {len(previous)} file(s) in raw/ and reference/ from an earlier run; "
-                    "pass --overwrite to replace them, or choose another -o")
+        raise _fail(
+            f"-o {output} already holds {len(previous)} file(s) in raw/ and reference/ from an earlier run; "
+            "pass --overwrite to replace them, or choose another -o"
+        )
     try:
         listed = set(json.loads((output / "synth.json").read_text())["images"])
     except (OSError, ValueError, KeyError, TypeError):
@@ -77,8 +79,10 @@ def _clear_previous_run(output: Path, raw_dir: Path, ref_dir: Path, *, overwrite
     for p in previous:
         rel = p.relative_to(raw_dir if raw_dir in p.parents else ref_dir).as_posix()
         if rel not in listed:
-            raise _fail(f"--overwrite: {p} was not written by clearwater synth (not listed in "
-                        f"{output / 'synth.json'}); move it away or choose another -o")
+            raise _fail(
+                f"--overwrite: {p} was not written by clearwater synth (not listed in "
+                f"{output / 'synth.json'}); move it away or choose another -o"
+            )
     for p in previous:
         p.unlink()
 
@@ -88,8 +92,12 @@ def register(app: typer.Typer) -> None:
 
     @app.command("synth")
     def synth_cmd(
-        clean: Optional[list[Path]] = typer.Argument(None, metavar="CLEAN", help="Clean images or folders; none: the built-in scenes."),
-        output: Path = typer.Option(..., "-o", "--output", help="Output folder: raw/ and reference/ are written in it."),
+        clean: Optional[list[Path]] = typer.Argument(
+            None, metavar="CLEAN", help="Clean images or folders; none: the built-in scenes."
+        ),
+        output: Path = typer.Option(
+            ..., "-o", "--output", help="Output folder: raw/ and reference/ are written in it."
+        ),
         water: str = typer.Option("coastal-3C", "--water", help=_WATER_HELP),
         light: str = typer.Option("lamp", "--light", help=_LIGHT_HELP),
         turbidity: float = typer.Option(1.0, "--turbidity", help="Scales attenuation and scattering (0 < X <= 20)."),
@@ -121,11 +129,16 @@ def register(app: typer.Typer) -> None:
             scenes = {} if files else builtin_scenes(wh, seed=seed)
         except (ValueError, typer.BadParameter) as exc:
             message = str(exc)
-            library_names = {"turbidity": "--turbidity", "particles": "--particles", "noise": "--noise",
-                             "distance": "--distance", "tilt_deg": "--tilt"}
+            library_names = {
+                "turbidity": "--turbidity",
+                "particles": "--particles",
+                "noise": "--noise",
+                "distance": "--distance",
+                "tilt_deg": "--tilt",
+            }
             for name, option in library_names.items():
                 if message.startswith(f"{name} "):
-                    message = option + message[len(name):]  # the option the user typed
+                    message = option + message[len(name) :]  # the option the user typed
             raise _fail(message) from None
 
         raw_dir, ref_dir = output / "raw", output / "reference"
@@ -139,8 +152,12 @@ def register(app: typer.Typer) -> None:
 
         failures: list[str] = []
         start = time.perf_counter()
-        columns = (TextColumn(f"[bold blue]synth[/] {water}, {light}"), BarColumn(), MofNCompleteColumn(),
-                   TimeElapsedColumn())
+        columns = (
+            TextColumn(f"[bold blue]synth[/] {water}, {light}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TimeElapsedColumn(),
+        )
         with Progress(*columns, console=console) as progress:
             task = progress.add_task("synth", total=len(items))
             for name, item in items:
@@ -164,17 +181,30 @@ def register(app: typer.Typer) -> None:
 
         w_type = WATER_TYPES[water]
         record = {
-            "settings": {**render_kw, "size": size if not files else None, "geometry": geometry if files else "scene",
-                         "distance_m": distance if files else None, "tilt_deg": tilt if files else None},
-            "water": {"name": w_type.name, "description": w_type.description, "source": w_type.source,
-                      "attenuation_per_m_rgb": list(w_type.attenuation), "scattering_per_m_rgb": list(w_type.scattering)},
+            "settings": {
+                **render_kw,
+                "size": size if not files else None,
+                "geometry": geometry if files else "scene",
+                "distance_m": distance if files else None,
+                "tilt_deg": tilt if files else None,
+            },
+            "water": {
+                "name": w_type.name,
+                "description": w_type.description,
+                "source": w_type.source,
+                "attenuation_per_m_rgb": list(w_type.attenuation),
+                "scattering_per_m_rgb": list(w_type.scattering),
+            },
             "images": [name for name, _ in items],
         }
         output.mkdir(parents=True, exist_ok=True)
         (output / "synth.json").write_text(json.dumps(record, indent=2) + "\n")
         done = len(items) - len(failures)
-        console.print(f"[bold]{done}[/] pairs rendered in {time.perf_counter() - start:.1f} s -> {escape(str(raw_dir))} and "
-                      f"{escape(str(ref_dir))}", highlight=False)
+        console.print(
+            f"[bold]{done}[/] pairs rendered in {time.perf_counter() - start:.1f} s -> {escape(str(raw_dir))} and "
+            f"{escape(str(ref_dir))}",
+            highlight=False,
+        )
         for line in failures:
             console.print(f"[red]failed:[/] {escape(line)}", highlight=False)
         if failures:

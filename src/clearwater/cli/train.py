@@ -17,7 +17,9 @@ def register(app: typer.Typer) -> None:
 
     @app.command("train")
     def train_cmd(
-        pairs: list[Path] = typer.Argument(..., help="folders of pairs (raw/ and reference/, or UIEB/LSUI/EUVP layouts)"),
+        pairs: list[Path] = typer.Argument(
+            ..., help="folders of pairs (raw/ and reference/, or UIEB/LSUI/EUVP layouts)"
+        ),
         output: Path = typer.Option(..., "--output", "-o", help="weights file to write (.npz)"),
         epochs: int = typer.Option(40, "--epochs", min=1, help="passes over the training examples"),
         seed: int = typer.Option(0, "--seed", help="seeds the split, the renders and the training"),
@@ -42,8 +44,13 @@ def register(app: typer.Typer) -> None:
             from ..train.recipe import Recipe, train
         except ImportError as exc:
             raise fail(str(exc)) from None
-        recipe = Recipe(TrainConfig(epochs=epochs, seed=seed, crop=crop, threads=threads), size=size,
-                        renders_per_pair=renders, lamp_share=lamp_share, val_fraction=val_fraction)
+        recipe = Recipe(
+            TrainConfig(epochs=epochs, seed=seed, crop=crop, threads=threads),
+            size=size,
+            renders_per_pair=renders,
+            lamp_share=lamp_share,
+            val_fraction=val_fraction,
+        )
         console = Console(stderr=True)
         columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn())
         with Progress(*columns, console=console, transient=True) as bar:
@@ -55,12 +62,21 @@ def register(app: typer.Typer) -> None:
                 bar.update(tasks[stage], completed=done)
 
             try:
-                result = train(pairs, output, recipe, init=("" if init == "builtin" else init), manifest=manifest,
-                               progress=progress, log=lambda line: bar.console.print(line, highlight=False))
+                result = train(
+                    pairs,
+                    output,
+                    recipe,
+                    init=("" if init == "builtin" else init),
+                    manifest=manifest,
+                    progress=progress,
+                    log=lambda line: bar.console.print(line, highlight=False),
+                )
             except (ValueError, FileNotFoundError) as exc:
                 raise fail(str(exc)) from None
-        console.print(f"wrote {result.output}: {result.train_pairs} training pairs, {result.examples} examples, "
-                      f"{result.seconds:.0f} s")
+        console.print(
+            f"wrote {result.output}: {result.train_pairs} training pairs, {result.examples} examples, "
+            f"{result.seconds:.0f} s"
+        )
         if not result.val_scores:
             console.print("no pairs were held out (--val-fraction 0)")
             return

@@ -19,7 +19,10 @@ def register(app: typer.Typer) -> None:
     @app.command("warmup")
     def warmup_cmd(
         methods: Optional[list[str]] = typer.Option(
-            None, "--method", "-m", help="Method to compile (repeatable; 'all' for every method; default: the default method)."
+            None,
+            "--method",
+            "-m",
+            help="Method to compile (repeatable; 'all' for every method; default: the default method).",
         ),
     ) -> None:
         """Compile the kernels of the methods named (for a robot's image build or a ROS launch), so that
@@ -32,10 +35,16 @@ def register(app: typer.Typer) -> None:
         if "all" in chosen:
             chosen = method_names()
         try:
-            results = warmup(chosen, progress=lambda name: console.print(f"warming up {escape(name)}...", highlight=False))
+            results = warmup(
+                chosen, progress=lambda name: console.print(f"warming up {escape(name)}...", highlight=False)
+            )
         except ValueError as exc:  # an unknown name: the message lists close matches
             raise fail(f"--method: {exc}") from None
         for r in results:
-            what = f"compiled {r.compiled} kernel signatures" if r.compiled else "nothing to compile (its kernels, if any, came from the cache)"
+            what = (
+                f"compiled {r.compiled} kernel signatures"
+                if r.compiled
+                else "nothing to compile (its kernels, if any, came from the cache)"
+            )
             typer.echo(f"{r.method}: {what} in {r.seconds:.1f} s")
         typer.echo(f"kernel cache: {cache_dir()}")

@@ -34,8 +34,16 @@ from ..methods import get_method
 from ..ros.image_conv import MalformedImage
 from ..ros.node_logic import EnhancerCore, enhanced_topic_for, stamp_seconds
 
-__all__ = ["BagError", "BagSummary", "TopicSummary", "IMAGE_TYPES", "bag_kind", "bag_topics", "process_bag",
-           "remove_stale_partials"]
+__all__ = [
+    "BagError",
+    "BagSummary",
+    "TopicSummary",
+    "IMAGE_TYPES",
+    "bag_kind",
+    "bag_topics",
+    "process_bag",
+    "remove_stale_partials",
+]
 
 #: Message types the processor enhances (ROS 2 names, as rosbags spells them).
 IMAGE_TYPES = ("sensor_msgs/msg/Image", "sensor_msgs/msg/CompressedImage")
@@ -161,15 +169,30 @@ def _open_writer(kind: str, path: Path):
 def _copy_connection(writer: Any, kind: str, conn: Any, typestore: Any) -> Any:
     """Add a connection to the writer with the input connection's metadata."""
     if kind == "ros1":
-        return writer.add_connection(conn.topic, conn.msgtype, msgdef=conn.msgdef.data, md5sum=conn.digest,
-                                     callerid=conn.ext.callerid, latching=conn.ext.latching)
+        return writer.add_connection(
+            conn.topic,
+            conn.msgtype,
+            msgdef=conn.msgdef.data,
+            md5sum=conn.digest,
+            callerid=conn.ext.callerid,
+            latching=conn.ext.latching,
+        )
     if conn.msgdef.data and conn.digest:
-        return writer.add_connection(conn.topic, conn.msgtype, msgdef=conn.msgdef.data, rihs01=conn.digest,
-                                     serialization_format=conn.ext.serialization_format,
-                                     offered_qos_profiles=conn.ext.offered_qos_profiles)
-    return writer.add_connection(conn.topic, conn.msgtype, typestore=typestore,
-                                 serialization_format=conn.ext.serialization_format,
-                                 offered_qos_profiles=conn.ext.offered_qos_profiles)
+        return writer.add_connection(
+            conn.topic,
+            conn.msgtype,
+            msgdef=conn.msgdef.data,
+            rihs01=conn.digest,
+            serialization_format=conn.ext.serialization_format,
+            offered_qos_profiles=conn.ext.offered_qos_profiles,
+        )
+    return writer.add_connection(
+        conn.topic,
+        conn.msgtype,
+        typestore=typestore,
+        serialization_format=conn.ext.serialization_format,
+        offered_qos_profiles=conn.ext.offered_qos_profiles,
+    )
 
 
 def _remove(path: Path) -> None:
@@ -201,8 +224,18 @@ def _read_errors() -> tuple[type[BaseException], ...]:
 
     import apsw  # rosbags reads sqlite3 storage with apsw (a dependency of rosbags)
 
-    return (AnyReaderError, Reader1Error, Reader2Error, apsw.Error, sqlite3.Error, OSError, EOFError, KeyError,
-            IndexError, ValueError)
+    return (
+        AnyReaderError,
+        Reader1Error,
+        Reader2Error,
+        apsw.Error,
+        sqlite3.Error,
+        OSError,
+        EOFError,
+        KeyError,
+        IndexError,
+        ValueError,
+    )
 
 
 def _open_reader(src: Path, kind: str, link_dir: Path) -> Any:
@@ -225,8 +258,9 @@ def _open_reader(src: Path, kind: str, link_dir: Path) -> Any:
     return reader
 
 
-def _plan(src: Path, connections: Sequence[Any], topics: Sequence[str] | None,
-          out_topic: str | None) -> dict[str, tuple[str, str]]:
+def _plan(
+    src: Path, connections: Sequence[Any], topics: Sequence[str] | None, out_topic: str | None
+) -> dict[str, tuple[str, str]]:
     """``{input topic: (output topic, message type)}`` for the bag's ``connections``."""
     types: dict[str, set[str]] = {}
     for c in connections:
@@ -248,25 +282,32 @@ def _plan(src: Path, connections: Sequence[Any], topics: Sequence[str] | None,
         if len(types[topic]) > 1:
             raise BagError(f"topic {topic!r} in {src} mixes message types {sorted(types[topic])}")
     if out_topic is not None and len(chosen) != 1:
-        raise BagError(f"out_topic {out_topic!r} names one output topic, so it needs exactly one input topic; "
-                       f"got {len(chosen)}: {', '.join(chosen)}")
+        raise BagError(
+            f"out_topic {out_topic!r} names one output topic, so it needs exactly one input topic; "
+            f"got {len(chosen)}: {', '.join(chosen)}"
+        )
     plan: dict[str, tuple[str, str]] = {}
     by_output: dict[str, str] = {}
     for topic in chosen:
         out = out_topic if out_topic is not None else enhanced_topic_for(topic)
         if out in by_output:
-            raise BagError(f"topics {by_output[out]!r} and {topic!r} of {src} would both be written to {out!r}; "
-                           "choose the topics with --topic and name the output with --out-topic")
+            raise BagError(
+                f"topics {by_output[out]!r} and {topic!r} of {src} would both be written to {out!r}; "
+                "choose the topics with --topic and name the output with --out-topic"
+            )
         if out in types:
-            raise BagError(f"the output topic {out!r} for {topic!r} is already in bag {src}; "
-                           "choose the topics with --topic and name the output with --out-topic")
+            raise BagError(
+                f"the output topic {out!r} for {topic!r} is already in bag {src}; "
+                "choose the topics with --topic and name the output with --out-topic"
+            )
         by_output[out] = topic
         plan[topic] = (out, next(iter(types[topic])))
     return plan
 
 
-def bag_topics(src: str | os.PathLike, *, topics: Sequence[str] | None = None,
-               out_topic: str | None = None) -> dict[str, str]:
+def bag_topics(
+    src: str | os.PathLike, *, topics: Sequence[str] | None = None, out_topic: str | None = None
+) -> dict[str, str]:
     """The topics :func:`process_bag` would enhance: ``{input topic: output topic}``.
 
     Parameters are those of :func:`process_bag`; nothing is written.
@@ -355,8 +396,14 @@ def process_bag(
         raise BagError(f"output folder {dst.parent} does not exist (for {dst})")
     kind = bag_kind(src)
     get_method(method).resolve(params)  # unknown or invalid parameters fail here, naming them
-    settings = {"method": method, "smoothing": smoothing, "time_constant": time_constant,
-                "scene_cut": scene_cut, "jpeg_quality": jpeg_quality, **dict(params or {})}
+    settings = {
+        "method": method,
+        "smoothing": smoothing,
+        "time_constant": time_constant,
+        "scene_cut": scene_cut,
+        "jpeg_quality": jpeg_quality,
+        **dict(params or {}),
+    }
     EnhancerCore(settings)  # invalid stream settings fail before anything is written
     from rosbags.rosbag1 import WriterError as Writer1Error
     from rosbags.rosbag2 import WriterError as Writer2Error
@@ -387,19 +434,22 @@ def process_bag(
                     for topic, (out_name, msgtype) in plan.items():
                         first = next(c for c in conns if c.topic == topic)
                         if kind == "ros1":
-                            outs[topic] = writer.add_connection(out_name, msgtype, typestore=ts,
-                                                                callerid=first.ext.callerid)
+                            outs[topic] = writer.add_connection(
+                                out_name, msgtype, typestore=ts, callerid=first.ext.callerid
+                            )
                         else:
-                            outs[topic] = writer.add_connection(out_name, msgtype, typestore=ts,
-                                                                offered_qos_profiles=first.ext.offered_qos_profiles)
+                            outs[topic] = writer.add_connection(
+                                out_name, msgtype, typestore=ts, offered_qos_profiles=first.ext.offered_qos_profiles
+                            )
                     done = 0
                     for conn, stamp, raw in _messages(reader, src, read_errors):
                         writer.write(mapping[conn.id], stamp, raw)
                         copied += 1
                         if conn.topic not in plan:
                             continue
-                        out_msg = _enhance(reader, cores[conn.topic], conn, raw, plan[conn.topic][1], ts,
-                                           src, copied, read_errors)
+                        out_msg = _enhance(
+                            reader, cores[conn.topic], conn, raw, plan[conn.topic][1], ts, src, copied, read_errors
+                        )
                         if out_msg is None:
                             counts[conn.topic][1] += 1
                         else:
@@ -422,8 +472,17 @@ def process_bag(
     return BagSummary(dst, kind, summaries, copied)
 
 
-def _enhance(reader: Any, core: EnhancerCore, conn: Any, raw: bytes, msgtype: str, ts: Any, src: Path,
-             index: int, read_errors: tuple) -> Any | None:
+def _enhance(
+    reader: Any,
+    core: EnhancerCore,
+    conn: Any,
+    raw: bytes,
+    msgtype: str,
+    ts: Any,
+    src: Path,
+    index: int,
+    read_errors: tuple,
+) -> Any | None:
     """The enhanced message for one input message, or None when the image is malformed."""
     try:
         msg = reader.deserialize(raw, conn.msgtype)
@@ -438,5 +497,12 @@ def _enhance(reader: Any, core: EnhancerCore, conn: Any, raw: bytes, msgtype: st
         img, _ = core.process_image(msg, t)
     except MalformedImage:
         return None
-    return out_cls(header=msg.header, height=img.height, width=img.width, encoding=img.encoding,
-                   is_bigendian=img.is_bigendian, step=img.step, data=img.data)
+    return out_cls(
+        header=msg.header,
+        height=img.height,
+        width=img.width,
+        encoding=img.encoding,
+        is_bigendian=img.is_bigendian,
+        step=img.step,
+        data=img.data,
+    )

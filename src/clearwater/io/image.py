@@ -479,7 +479,9 @@ def _png_structure(path: Path, data: bytes) -> tuple[int, int]:
         length, ctype = struct.unpack(">I4s", data[pos : pos + 8])
         end = pos + 12 + length
         if end > n:
-            raise ImageReadError(path, f"truncated PNG (chunk {ctype.decode('latin-1')!r} runs past the end of the file)")
+            raise ImageReadError(
+                path, f"truncated PNG (chunk {ctype.decode('latin-1')!r} runs past the end of the file)"
+            )
         (crc,) = struct.unpack(">I", data[pos + 8 + length : end])
         if zlib.crc32(view[pos + 4 : pos + 8 + length]) != crc:
             raise ImageReadError(path, f"corrupt PNG (CRC mismatch in chunk {ctype.decode('latin-1')!r})")
@@ -578,7 +580,9 @@ def _tiff_ifd_size(data: bytes) -> tuple[int, int] | None:
             entry = data[ifd + 2 + 12 * i : ifd + 14 + 12 * i]
             tag, kind = struct.unpack(order + "HH", entry[:4])
             if tag in (_TIFF_WIDTH, _TIFF_LENGTH) and kind in (_TIFF_SHORT, _TIFF_LONG):
-                found[tag] = struct.unpack(order + ("H" if kind == _TIFF_SHORT else "I"), entry[8 : 10 if kind == _TIFF_SHORT else 12])[0]
+                found[tag] = struct.unpack(
+                    order + ("H" if kind == _TIFF_SHORT else "I"), entry[8 : 10 if kind == _TIFF_SHORT else 12]
+                )[0]
     except struct.error:
         return None
     if len(found) != 2:
@@ -758,9 +762,7 @@ def write_image(
     if bit_depth == 32 and fmt != "tiff":
         raise ImageWriteError(path, f"{fmt.upper()} cannot hold float samples; use .tif, or bit_depth=8 or 16")
     if bit_depth == 16 and fmt not in _SIXTEEN_BIT_FORMATS:
-        raise ImageWriteError(
-            path, f"{fmt.upper()} cannot hold 16 bits per sample; use .png or .tif, or bit_depth=8"
-        )
+        raise ImageWriteError(path, f"{fmt.upper()} cannot hold 16 bits per sample; use .png or .tif, or bit_depth=8")
     if alpha is None and meta is not None:
         alpha = meta.alpha
     if alpha is not None:

@@ -308,7 +308,9 @@ class VideoWriter:
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._tmp: Path | None = None
         try:
-            fd, tmp = tempfile.mkstemp(dir=self.path.parent, prefix=f".{self.path.stem}.", suffix=f".partial{self.path.suffix}")
+            fd, tmp = tempfile.mkstemp(
+                dir=self.path.parent, prefix=f".{self.path.stem}.", suffix=f".partial{self.path.suffix}"
+            )
             self._tmp = Path(tmp)
             from .image import replacement_mode
 
@@ -398,7 +400,9 @@ class VideoWriter:
                     if self._vstream.pix_fmt == "yuv420p":
                         # OpenCV's BT.601 I420 conversion matches swscale's default here
                         # (mean 0.06 levels apart) at a quarter of the time.
-                        frame = av.VideoFrame.from_ndarray(cv2.cvtColor(payload, cv2.COLOR_RGB2YUV_I420), format="yuv420p")
+                        frame = av.VideoFrame.from_ndarray(
+                            cv2.cvtColor(payload, cv2.COLOR_RGB2YUV_I420), format="yuv420p"
+                        )
                     else:
                         frame = av.VideoFrame.from_ndarray(payload, format="rgb24")
                     frame.pts = pts
@@ -443,7 +447,9 @@ class VideoWriter:
         if rgb.dtype != np.uint8 or rgb.ndim != 3 or rgb.shape[2] != 3:
             raise ValueError(f"frame must be RGB uint8 (H, W, 3), got {rgb.dtype} {rgb.shape}")
         if rgb.shape[:2] != (self._vstream.height, self._vstream.width):
-            raise ValueError(f"frame is {rgb.shape[1]}x{rgb.shape[0]}, the writer was opened for {self._vstream.width}x{self._vstream.height}")
+            raise ValueError(
+                f"frame is {rgb.shape[1]}x{rgb.shape[0]}, the writer was opened for {self._vstream.width}x{self._vstream.height}"
+            )
         self._send(("video", np.ascontiguousarray(rgb), int(pts)))
         self.frames += 1
 

@@ -67,7 +67,13 @@ def _render_mix(image: np.ndarray, stats: dict, *, clip_limit: float, tiles: int
 
 def _params() -> tuple[Param, ...]:
     return (
-        Param("clip_limit", CLIP_MATLAB_DEFAULT, "OpenCV CLAHE clip limit (3.55 = MATLAB ClipLimit 0.01)", low=0.1, high=100.0),
+        Param(
+            "clip_limit",
+            CLIP_MATLAB_DEFAULT,
+            "OpenCV CLAHE clip limit (3.55 = MATLAB ClipLimit 0.01)",
+            low=0.1,
+            high=100.0,
+        ),
         Param("tiles", TILES_DEFAULT, "tiles per side of the CLAHE grid", kind=int, low=1, high=64),
     )
 

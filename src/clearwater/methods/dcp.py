@@ -23,12 +23,26 @@ from .registry import Method, Param
 
 P_DCP = (
     Param("patch", 15, "dark channel patch side in pixels", int, 1, 101),
-    Param("omega", 0.95, "fraction of the haze removed (He et al. keep 1 - omega): t = 1 - omega * dark(I/A)", float, 0.0, 1.0),
+    Param(
+        "omega",
+        0.95,
+        "fraction of the haze removed (He et al. keep 1 - omega): t = 1 - omega * dark(I/A)",
+        float,
+        0.0,
+        1.0,
+    ),
     Param("t0", 0.1, "lower bound of the transmission", float, 0.01, 1.0),
     Param("radius", 60, "guided filter radius in pixels", int, 1, 500),
     Param("eps", 1e-4, "guided filter regularisation (0..1 guide)", float, 1e-8, 1.0),
     Param("top_fraction", 0.001, "fraction of the brightest dark-channel pixels that give A", float, 1e-5, 0.1),
-    Param("grid", 0, "DCP grid factor s (0 = auto, H // 128 clipped to 1..8): A on the grid in both paths, the fast transmission too", int, 0, 16),
+    Param(
+        "grid",
+        0,
+        "DCP grid factor s (0 = auto, H // 128 clipped to 1..8): A on the grid in both paths, the fast transmission too",
+        int,
+        0,
+        16,
+    ),
 )
 
 
@@ -43,7 +57,12 @@ def _render(frame: np.ndarray, stats: dict, **p: Any) -> np.ndarray:
 def _reference(x: np.ndarray, **p: Any) -> np.ndarray:
     atm = grid_atmospheric_light(x, p)
     return dehaze(
-        x, patch=p["patch"], omega=p["omega"], t0=p["t0"], radius=p["radius"], eps=p["eps"],
+        x,
+        patch=p["patch"],
+        omega=p["omega"],
+        t0=p["t0"],
+        radius=p["radius"],
+        eps=p["eps"],
         atmospheric=np.maximum(atm, MIN_LIGHT),
     )
 

@@ -63,7 +63,9 @@ CITATION = (
 )
 
 PARAMS = (
-    Param("saturation", 1.0, "white balance: percent of pixels saturated at each end of each channel", low=0.0, high=20.0),
+    Param(
+        "saturation", 1.0, "white balance: percent of pixels saturated at each end of each channel", low=0.0, high=20.0
+    ),
     Param("clahe_clip", 3.0, "CLAHE clip limit of input 2 (OpenCV units)", low=0.1, high=40.0),
     Param("clahe_tiles", 8, "CLAHE tiles per side", kind=int, low=1, high=64),
     Param("bilateral", True, "denoise input 2 with a bilateral filter before CLAHE", kind=bool),

@@ -58,7 +58,9 @@ CITATION = (
 )
 
 PARAMS = (
-    Param("patch", 7, "local-maximum square of the blurriness and red-channel maps (pixels)", kind=int, low=1, high=101),
+    Param(
+        "patch", 7, "local-maximum square of the blurriness and red-channel maps (pixels)", kind=int, low=1, high=101
+    ),
     Param("distance", 8.0, "D_inf: distance of the farthest scene point (metres)", low=0.1, high=100.0),
     Param("beta_red", 1.0 / 7.0, "attenuation coefficient of red (1/metre)", low=0.001, high=10.0),
     Param("t_low", 0.1, "lower bound of the transmissions", low=0.01, high=1.0),

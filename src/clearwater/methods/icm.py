@@ -54,7 +54,15 @@ METHOD = Method.from_statistics(
     summary="Integrated colour model: stretch R, G, B, then S and I of HSI.",
     citation="Iqbal, Abdul Salam, Osman and Talib, 'Underwater image enhancement using an integrated "
     "colour model', IAENG Int. J. Computer Science 34(2), 2007",
-    params=(Param("clip", 0.0, "percent of pixels saturated at each end of every stretch (0 = extremes, as the paper)", low=0.0, high=10.0),),
+    params=(
+        Param(
+            "clip",
+            0.0,
+            "percent of pixels saturated at each end of every stretch (0 = extremes, as the paper)",
+            low=0.0,
+            high=10.0,
+        ),
+    ),
     statistics=icm_stats,
     apply=icm_apply,
     family="stretching",

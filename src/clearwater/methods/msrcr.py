@@ -54,7 +54,16 @@ def _limits(raw: np.ndarray, clip: float) -> dict[str, np.ndarray]:
     return {"low": lo, "high": hi}
 
 
-def _estimate(image: np.ndarray, *, sigma_small: float, sigma_mid: float, sigma_large: float, alpha: float, beta: float, clip: float) -> dict[str, np.ndarray]:
+def _estimate(
+    image: np.ndarray,
+    *,
+    sigma_small: float,
+    sigma_mid: float,
+    sigma_large: float,
+    alpha: float,
+    beta: float,
+    clip: float,
+) -> dict[str, np.ndarray]:
     raw = msrcr_raw(image, sigmas=_sigmas(sigma_small, sigma_mid, sigma_large), alpha=alpha, beta=beta, exact=False)
     return _limits(raw, clip)
 
@@ -65,13 +74,34 @@ def _display(raw: np.ndarray, image01: np.ndarray, low: float, high: float) -> n
     return stretch_between(raw, low=low, high=high)
 
 
-def _render(image: np.ndarray, stats: dict, *, sigma_small: float, sigma_mid: float, sigma_large: float, alpha: float, beta: float, clip: float) -> np.ndarray:
+def _render(
+    image: np.ndarray,
+    stats: dict,
+    *,
+    sigma_small: float,
+    sigma_mid: float,
+    sigma_large: float,
+    alpha: float,
+    beta: float,
+    clip: float,
+) -> np.ndarray:
     raw = msrcr_raw(image, sigmas=_sigmas(sigma_small, sigma_mid, sigma_large), alpha=alpha, beta=beta, exact=False)
     return to_uint8(_display(raw, image / 255.0, stats["low"][0], stats["high"][0]))
 
 
-def _reference(image: np.ndarray, *, sigma_small: float, sigma_mid: float, sigma_large: float, alpha: float, beta: float, clip: float) -> np.ndarray:
-    raw = msrcr_raw(image * 255.0, sigmas=_sigmas(sigma_small, sigma_mid, sigma_large), alpha=alpha, beta=beta, exact=True)
+def _reference(
+    image: np.ndarray,
+    *,
+    sigma_small: float,
+    sigma_mid: float,
+    sigma_large: float,
+    alpha: float,
+    beta: float,
+    clip: float,
+) -> np.ndarray:
+    raw = msrcr_raw(
+        image * 255.0, sigmas=_sigmas(sigma_small, sigma_mid, sigma_large), alpha=alpha, beta=beta, exact=True
+    )
     lim = _limits(raw, clip)
     return _display(raw, image, lim["low"][0], lim["high"][0])
 

@@ -76,13 +76,25 @@ def red_transmission(
     return 1.0 - np.float32(omega) * _min_filter(m, patch)
 
 
-def _estimate(image: np.ndarray, *, patch: int, omega: float, t0: float, radius: int, eps: float, saturation_weight: float) -> dict[str, np.ndarray]:
+def _estimate(
+    image: np.ndarray, *, patch: int, omega: float, t0: float, radius: int, eps: float, saturation_weight: float
+) -> dict[str, np.ndarray]:
     x = image.astype(np.float32) / np.float32(255.0)
     # A from the pixels where the red channel prior is largest (the most haze-like)
     return {"background": atmospheric_light(x, red_channel(x, patch=patch), top_fraction=0.001, mode="mean")}
 
 
-def _render(image: np.ndarray, stats: dict, *, patch: int, omega: float, t0: float, radius: int, eps: float, saturation_weight: float) -> np.ndarray:
+def _render(
+    image: np.ndarray,
+    stats: dict,
+    *,
+    patch: int,
+    omega: float,
+    t0: float,
+    radius: int,
+    eps: float,
+    saturation_weight: float,
+) -> np.ndarray:
     x = image.astype(np.float32) / np.float32(255.0)
     t = red_transmission(x, stats["background"], omega=omega, patch=patch, saturation_weight=saturation_weight)
     t = fast_guided_filter(luma(x).astype(np.float32), t, radius=radius, eps=eps, scale=4)
@@ -100,7 +112,9 @@ METHOD = Method(
         Param("t0", 0.1, "lower bound of the transmission", low=0.01, high=1.0),
         Param("radius", 60, "guided filter radius, pixels", kind=int, low=1, high=500),
         Param("eps", 1e-4, "guided filter regularisation", low=1e-8, high=1.0),
-        Param("saturation_weight", 0.0, "lambda of the saturation term for artificial light (0 = off)", low=0.0, high=10.0),
+        Param(
+            "saturation_weight", 0.0, "lambda of the saturation term for artificial light (0 = off)", low=0.0, high=10.0
+        ),
     ),
     render=_render,
     estimate=_estimate,

@@ -133,9 +133,17 @@ class Method:
 
     @classmethod
     def from_statistics(
-        cls, *, name: str, summary: str, citation: str, params: tuple[Param, ...], family: str,
-        statistics: Callable[..., dict[str, np.ndarray]], apply: Callable[..., np.ndarray],
-        luts: Callable[..., np.ndarray] | None = None, uses: tuple[str, ...] = (),
+        cls,
+        *,
+        name: str,
+        summary: str,
+        citation: str,
+        params: tuple[Param, ...],
+        family: str,
+        statistics: Callable[..., dict[str, np.ndarray]],
+        apply: Callable[..., np.ndarray],
+        luts: Callable[..., np.ndarray] | None = None,
+        uses: tuple[str, ...] = (),
     ) -> "Method":
         """A method defined by its global statistics and how it applies them.
 
@@ -158,8 +166,10 @@ class Method:
         names = [p.name for p in params]
         unknown = [u for u in uses if u not in names]
         if unknown:
-            raise ValueError(f"method {name!r}: uses names {', '.join(map(repr, unknown))}, not among its parameters: "
-                             f"{', '.join(names) or '(none)'}")
+            raise ValueError(
+                f"method {name!r}: uses names {', '.join(map(repr, unknown))}, not among its parameters: "
+                f"{', '.join(names) or '(none)'}"
+            )
 
         def split(values: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
             rest = {k: v for k, v in values.items() if k not in uses}
@@ -169,12 +179,14 @@ class Method:
             return frame.astype(np.float32) / np.float32(255.0)
 
         if luts is None:
+
             def estimate(frame: np.ndarray, **values: Any) -> dict[str, np.ndarray]:
                 return statistics(unit_float32(frame), **split(values)[0])
 
             def render(frame: np.ndarray, stats: dict, **values: Any) -> np.ndarray:
                 return to_uint8(apply(unit_float32(frame), stats, **split(values)[1]))
         else:
+
             def estimate(frame: np.ndarray, **values: Any) -> dict[str, np.ndarray]:
                 return statistics(frame, **split(values)[0])
 
@@ -186,8 +198,16 @@ class Method:
             x = np.asarray(x, dtype=np.float64)
             return apply(x, statistics(x, **rest), **used)
 
-        return cls(name=name, summary=summary, citation=citation, params=params, render=render, estimate=estimate,
-                   reference=reference, family=family)
+        return cls(
+            name=name,
+            summary=summary,
+            citation=citation,
+            params=params,
+            render=render,
+            estimate=estimate,
+            reference=reference,
+            family=family,
+        )
 
     def run(self, frame: np.ndarray, **values: Any) -> np.ndarray:
         """The fast path on one uint8 frame: ``process`` if the method has one, else

@@ -70,7 +70,9 @@ def _rgb_step(x: np.ndarray, stats: dict) -> np.ndarray:
 def rghs_apply(x: np.ndarray, stats: dict, *, phi: float) -> np.ndarray:
     """RGHS with given statistics; float32 RGB 0..1 in and out."""
     lab = cv2.cvtColor(_rgb_step(x.astype(np.float32), stats), cv2.COLOR_RGB2LAB)
-    lab[..., 0] = stretch_between(lab[..., 0], low=stats["l_low"][0], high=stats["l_high"][0], out_low=0.0, out_high=100.0)
+    lab[..., 0] = stretch_between(
+        lab[..., 0], low=stats["l_low"][0], high=stats["l_high"][0], out_low=0.0, out_high=100.0
+    )
     ab = lab[..., 1:]
     ab *= np.power(np.float32(phi), 1.0 - np.abs(ab) * np.float32(1.0 / 128.0))
     return np.clip(cv2.cvtColor(lab, cv2.COLOR_LAB2RGB), 0.0, 1.0)

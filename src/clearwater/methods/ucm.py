@@ -60,7 +60,9 @@ def _rgb_step(x: np.ndarray, stats: dict) -> np.ndarray:
     if np.any(flat):  # no stretch defined: gain and clip only
         x = np.where(flat, np.clip(x * g.astype(x.dtype), 0, 1), x).astype(x.dtype, copy=False)
         g = np.where(flat, 1.0, g)
-    return stretch_between(x, low=stats["low"] / g, high=stats["high"] / g, out_low=stats["out_low"], out_high=stats["out_high"])
+    return stretch_between(
+        x, low=stats["low"] / g, high=stats["high"] / g, out_low=stats["out_low"], out_high=stats["out_high"]
+    )
 
 
 def ucm_apply(x: np.ndarray, stats: dict) -> np.ndarray:

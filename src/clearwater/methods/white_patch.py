@@ -60,7 +60,9 @@ METHOD = Method.from_statistics(
     summary="White patch (max-RGB): scale each channel so its brightest value becomes white.",
     citation="Land and McCann, 'Lightness and retinex theory', JOSA 61(1), 1971",
     params=(
-        Param("percentile", 100.0, "percentile taken as white (100 = the maximum, as in the paper)", low=50.0, high=100.0),
+        Param(
+            "percentile", 100.0, "percentile taken as white (100 = the maximum, as in the paper)", low=50.0, high=100.0
+        ),
         Param("max_gain", 10.0, "largest per-channel gain", low=1.0, high=100.0),
     ),
     statistics=_statistics,

@@ -76,7 +76,9 @@ def _resize_rows(src: np.ndarray, weights: np.ndarray, index: np.ndarray) -> np.
 
 
 @numba.njit(cache=True, nogil=True)
-def _compact_taps(weights: np.ndarray, index: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # pragma: no cover
+def _compact_taps(
+    weights: np.ndarray, index: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # pragma: no cover
     """Per output sample, only the taps with non-zero weight, in order (skipping w = 0 is exact)."""
     used = np.zeros(weights.shape[0], np.int64)
     wk = np.zeros_like(weights)

@@ -30,7 +30,9 @@ def _srgb_decode_table() -> np.ndarray:
 _DECODE = _srgb_decode_table()
 
 
-def ssim_uniform(x: np.ndarray, y: np.ndarray, *, win_size: int, data_range: float, k1: float, k2: float, sample_covariance: bool) -> float:
+def ssim_uniform(
+    x: np.ndarray, y: np.ndarray, *, win_size: int, data_range: float, k1: float, k2: float, sample_covariance: bool
+) -> float:
     """Mean SSIM over channels with a ``win_size`` uniform window, borders cropped as scikit-image does.
 
     Wang et al. (IEEE TIP 2004) with local means, variances and covariance from box
@@ -109,8 +111,13 @@ def _de2000(l1, a1, b1, l2, a2, b2):
     lbar = (l1 + l2) * 0.5
     cbarp = (c1p + c2p) * 0.5
     deg = math.pi / 180.0
-    t = (1.0 - 0.17 * math.cos(hbar - 30.0 * deg) + 0.24 * math.cos(2.0 * hbar)
-         + 0.32 * math.cos(3.0 * hbar + 6.0 * deg) - 0.20 * math.cos(4.0 * hbar - 63.0 * deg))
+    t = (
+        1.0
+        - 0.17 * math.cos(hbar - 30.0 * deg)
+        + 0.24 * math.cos(2.0 * hbar)
+        + 0.32 * math.cos(3.0 * hbar + 6.0 * deg)
+        - 0.20 * math.cos(4.0 * hbar - 63.0 * deg)
+    )
     dtheta = 30.0 * deg * math.exp(-(((hbar / deg - 275.0) / 25.0) ** 2))
     cbarp7 = cbarp**7
     rc = 2.0 * math.sqrt(cbarp7 / (cbarp7 + 25.0**7))
@@ -138,5 +145,7 @@ def _ciede2000_rows(ref, img, decode, m, white, out):
 def ciede2000_mean(image: np.ndarray, reference: np.ndarray) -> float:
     """Mean CIEDE2000 between two RGB uint8 images of one shape (sRGB, D65, 2 degrees)."""
     rows = np.empty(image.shape[0])
-    _ciede2000_rows(np.ascontiguousarray(reference), np.ascontiguousarray(image), _DECODE, SRGB_TO_XYZ, WHITE_D65_2DEG, rows)
+    _ciede2000_rows(
+        np.ascontiguousarray(reference), np.ascontiguousarray(image), _DECODE, SRGB_TO_XYZ, WHITE_D65_2DEG, rows
+    )
     return float(rows.sum() / (image.shape[0] * image.shape[1]))

@@ -11,7 +11,14 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-__all__ = ["opponent_counts", "pack_rgb", "sobel_peak2_padded", "funiegan_edge_blocks_padded", "chroma_sums", "lab8_from_codes"]
+__all__ = [
+    "opponent_counts",
+    "pack_rgb",
+    "sobel_peak2_padded",
+    "funiegan_edge_blocks_padded",
+    "chroma_sums",
+    "lab8_from_codes",
+]
 
 
 @numba.njit(cache=True, nogil=True)
@@ -38,7 +45,9 @@ def pack_rgb(rgb: np.ndarray) -> np.ndarray:  # pragma: no cover (jit)
 
 
 @numba.njit(cache=True, nogil=True)
-def chroma_sums(lab8: np.ndarray, counts: np.ndarray, l_offset: float) -> tuple[float, float, float]:  # pragma: no cover
+def chroma_sums(
+    lab8: np.ndarray, counts: np.ndarray, l_offset: float
+) -> tuple[float, float, float]:  # pragma: no cover
     """Count-weighted sums over distinct 8-bit Lab triples, in two passes.
 
     Returns ``(sum S, sum C, sum |1 - (mean C / C)^2|)`` with ``L = L8/255 + l_offset``,

@@ -107,7 +107,15 @@ def ssim(image: np.ndarray, reference: np.ndarray) -> float:
     from ._fr_kernels import ssim_uniform  # imported on use: keeps `clearwater` start-up fast
 
     p = SSIM_PARAMETERS
-    return ssim_uniform(ref, img, win_size=p["win_size"], data_range=p["data_range"], k1=p["K1"], k2=p["K2"], sample_covariance=p["use_sample_covariance"])
+    return ssim_uniform(
+        ref,
+        img,
+        win_size=p["win_size"],
+        data_range=p["data_range"],
+        k1=p["K1"],
+        k2=p["K2"],
+        sample_covariance=p["use_sample_covariance"],
+    )
 
 
 def ciede2000(image: np.ndarray, reference: np.ndarray) -> float:

@@ -102,7 +102,10 @@ def _uicm_funiegan(rgb: np.ndarray) -> tuple[float, str | None]:
         t_r = math.floor(UICM_ALPHA * k)
         n = k - t_l - t_r
         if n <= 0:
-            return math.nan, f"UICM: {k} pixel(s) leave nothing after trimming {t_l} + {t_r} (the reference divides by zero)"
+            return (
+                math.nan,
+                f"UICM: {k} pixel(s) leave nothing after trimming {t_l} + {t_r} (the reference divides by zero)",
+            )
         v32 = values.astype(np.float32)
         # the reference sums sorted positions T_L+1 .. K-T_R-1, one float32 after another
         # (np.cumsum(np.repeat(v32, counts)[T_L+1:K-T_R], dtype=float32)[-1], without the copy)

@@ -117,7 +117,9 @@ def block_mean_norm_min(eroded, inv_a, h, w, s, gh, gw, out):  # pragma: no cove
         for y in range(y0, y1):
             re = eroded[y * w * 3 : (y + 1) * w * 3]
             for x in range(w):
-                rowsum[x] += min(np.float32(re[3 * x]) * ia0, min(np.float32(re[3 * x + 1]) * ia1, np.float32(re[3 * x + 2]) * ia2))
+                rowsum[x] += min(
+                    np.float32(re[3 * x]) * ia0, min(np.float32(re[3 * x + 1]) * ia1, np.float32(re[3 * x + 2]) * ia2)
+                )
         o = out[gi * gw : (gi + 1) * gw]
         pool_plane(rowsum, w, s, o)  # (a short loop per block took 0.35 ms at 1080p on 1 thread, this 0.21)
         for gj in range(gw):

@@ -13,8 +13,16 @@ import numpy as np
 from ._jit import JIT_FAST, LB, LG, LR
 
 __all__ = [
-    "add_luma_squares", "add_pooled", "block_min_sums", "grid_means", "pool_2x2", "pool_3x3", "pool_block_row",
-    "pool_columns", "pool_plane", "sharpen_and_pool",
+    "add_luma_squares",
+    "add_pooled",
+    "block_min_sums",
+    "grid_means",
+    "pool_2x2",
+    "pool_3x3",
+    "pool_block_row",
+    "pool_columns",
+    "pool_plane",
+    "sharpen_and_pool",
 ]
 
 
@@ -61,8 +69,17 @@ def pool_columns(acc, w, s, out, kind, t1, t2):  # pragma: no cover - compiled
             width //= 2
         _halve(src, out, nf, kind)
     elif s == 3:  # (the 4K dark grid) unrolled, unsigned indices: vectorised
-        u1, u2, u3, u4, u5, u6, u7, u8, u9 = (np.uint64(1), np.uint64(2), np.uint64(3), np.uint64(4), np.uint64(5),
-                                              np.uint64(6), np.uint64(7), np.uint64(8), np.uint64(9))
+        u1, u2, u3, u4, u5, u6, u7, u8, u9 = (
+            np.uint64(1),
+            np.uint64(2),
+            np.uint64(3),
+            np.uint64(4),
+            np.uint64(5),
+            np.uint64(6),
+            np.uint64(7),
+            np.uint64(8),
+            np.uint64(9),
+        )
         for j in range(nf):
             uj = np.uint64(j)
             q = uj * u9
@@ -137,7 +154,9 @@ def _stats_3x3(r0, r1, r2, k1, k2, w, bmin_row, bmax_row, bsum_row):  # pragma: 
 
 
 @nb.njit(**JIT_FAST)
-def pool_block_row(rowmin, rowsum, rowsq, w, s, gw, bmin_row, graysum_row, gray2_row, scratch8, scratch16, sums):  # pragma: no cover
+def pool_block_row(
+    rowmin, rowsum, rowsq, w, s, gw, bmin_row, graysum_row, gray2_row, scratch8, scratch16, sums
+):  # pragma: no cover
     """One row of grid blocks from per-column accumulators over the block's rows: the
     per-channel minimum (``bmin_row``, 3 gw uint8), the luma of the per-channel sums
     (``graysum_row``, gw float32; the sums are exact in uint16 for ``s <= 16``) and the
@@ -215,7 +234,9 @@ def pool_2x2(r0, r1, two_rows, w, gw, bmin_row, graysum_row, gray2_row):  # prag
 
 
 @nb.njit(**JIT_FAST)
-def pool_3x3(r0, r1, r2, k1, k2, w, bmin_row, graysum_row, gray2_row, bmax_row, bsum_row, lsq):  # pragma: no cover - compiled
+def pool_3x3(
+    r0, r1, r2, k1, k2, w, bmin_row, graysum_row, gray2_row, bmax_row, bsum_row, lsq
+):  # pragma: no cover - compiled
     """The block statistics of :func:`pool_block_row` for 3 x 3 blocks straight from the
     block's three interleaved uint8 rows (the 3 px dark grid at 4K): the per-channel
     minimum and sums by :func:`_stats_3x3` (a last block row of fewer rows repeats ``r0``
@@ -280,7 +301,9 @@ def block_min_sums(img, h, w, s, gwd, f, bmin, wsum):  # pragma: no cover - comp
 
 
 @nb.njit(parallel=True, **JIT_FAST)
-def sharpen_and_pool(src, blur, dst, h, w, s, gh, gw, f, amount, threshold, sharpen, graysum, bmin, gray2sum):  # pragma: no cover
+def sharpen_and_pool(
+    src, blur, dst, h, w, s, gh, gw, f, amount, threshold, sharpen, graysum, bmin, gray2sum
+):  # pragma: no cover
     """Unsharp combine and pooling onto the grids in one pass.
 
     ``S = clip(rint(P + amount (P - B)))`` where ``|P - B| >= threshold`` else ``P``
@@ -322,7 +345,9 @@ def sharpen_and_pool(src, blur, dst, h, w, s, gh, gw, f, amount, threshold, shar
                         v = np.float32(rs[i])
                         # branchless: the gate is 0 or 1 (data-dependent branches mispredict)
                         d = v - np.float32(rbl[i])
-                        v = np.float32(np.int32(min(max(v + np.float32(abs(d) >= threshold) * amount * d, lo), hi) + half))
+                        v = np.float32(
+                            np.int32(min(max(v + np.float32(abs(d) >= threshold) * amount * d, lo), hi) + half)
+                        )
                         u = np.uint8(v)
                         rd[i] = u
                         rowsum[i] += np.uint16(u)
@@ -334,8 +359,20 @@ def sharpen_and_pool(src, blur, dst, h, w, s, gh, gw, f, amount, threshold, shar
                         rowsum[i] += np.uint16(u)
                         rowmin[i] = min(rowmin[i], u)
                     add_luma_squares(rs, w, rowsq)
-            pool_block_row(rowmin, rowsum, rowsq, w, s, gw, bmin[gi * gw * 3 : (gi + 1) * gw * 3], fine[0], fine[1],
-                            np.empty((2, n3), np.uint8), np.empty((2, n3), np.uint16), np.empty(gw * 3, np.uint16))
+            pool_block_row(
+                rowmin,
+                rowsum,
+                rowsq,
+                w,
+                s,
+                gw,
+                bmin[gi * gw * 3 : (gi + 1) * gw * 3],
+                fine[0],
+                fine[1],
+                np.empty((2, n3), np.uint8),
+                np.empty((2, n3), np.uint16),
+                np.empty(gw * 3, np.uint16),
+            )
             add_pooled(fine, f, gsum, gsq)
 
 

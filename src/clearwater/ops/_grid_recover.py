@@ -160,11 +160,18 @@ def recover_and_colour(
             f[3 * x + 1] = min(max(m3 * l0 + m4 * l1 + m5 * l2, zero), one)
             f[3 * x + 2] = min(max(m6 * l0 + m7 * l1 + m8 * l2, zero), one)
         for i in range(w * 3):
-            ro[i] = np.uint8(np.int32(encode_srgb(f[i], knee_l, slope, split, c0, c1, c2, c3, c4, c5, e0, e1, e2, e3, e4, e5) * c255 + half))
+            ro[i] = np.uint8(
+                np.int32(
+                    encode_srgb(f[i], knee_l, slope, split, c0, c1, c2, c3, c4, c5, e0, e1, e2, e3, e4, e5) * c255
+                    + half
+                )
+            )
 
 
 @nb.njit(parallel=True, **JIT_FAST)
-def recover_u8(src, out, h, w, gw, mean_a, mean_b, ry0, ry1, rwy, cx0, cx1, cwx, atm, t0):  # pragma: no cover - compiled
+def recover_u8(
+    src, out, h, w, gw, mean_a, mean_b, ry0, ry1, rwy, cx0, cx1, cwx, atm, t0
+):  # pragma: no cover - compiled
     """The final pass without a colour step: ``out_c = rint(255 J_c)`` (see
     :func:`recover_and_colour`); a separate kernel so that its loop vectorises. ``out``
     may be ``src`` (each pixel is read before it is written).

@@ -9,7 +9,13 @@ import numpy as np
 from ._jit import JIT_FAST
 
 __all__ = [
-    "CURVE_DEGREE", "ENCODE_DEGREE", "ENCODE_SPLIT", "ENCODE_STEPS", "curve_polynomials", "decode_srgb", "encode_lut",
+    "CURVE_DEGREE",
+    "ENCODE_DEGREE",
+    "ENCODE_SPLIT",
+    "ENCODE_STEPS",
+    "curve_polynomials",
+    "decode_srgb",
+    "encode_lut",
     "encode_srgb",
 ]
 

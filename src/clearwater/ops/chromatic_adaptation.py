@@ -98,7 +98,9 @@ def matrix_rgb_adaptation(
     """
     rgb_w = np.asarray(source_white_rgb, dtype=np.float64)
     if rgb_w.shape != (3,) or not np.all(np.isfinite(rgb_w)) or np.any(rgb_w <= 0):
-        raise ValueError(f"source_white_rgb must be three positive linear RGB values, got {np.asarray(source_white_rgb).tolist()}")
+        raise ValueError(
+            f"source_white_rgb must be three positive linear RGB values, got {np.asarray(source_white_rgb).tolist()}"
+        )
     w_s = MATRIX_SRGB_TO_XYZ @ rgb_w
     w_t = WHITE_D65_XYZ * (w_s[1] / WHITE_D65_XYZ[1] if keep_luminance else 1.0)
     return MATRIX_XYZ_TO_SRGB @ matrix_von_kries(w_s, w_t, cat=cat) @ MATRIX_SRGB_TO_XYZ

@@ -27,7 +27,15 @@ import numpy as np
 
 from .colour_spaces import srgb_to_lab, lab_to_srgb
 
-__all__ = ["HIST_BINS", "matlab_clip_limit", "clahe", "clahe_lab", "clahe_tile_luts", "clahe_apply", "clahe_lab_continuous"]
+__all__ = [
+    "HIST_BINS",
+    "matlab_clip_limit",
+    "clahe",
+    "clahe_lab",
+    "clahe_tile_luts",
+    "clahe_apply",
+    "clahe_lab_continuous",
+]
 
 #: Histogram bins of OpenCV's 8-bit CLAHE (and MATLAB's default NumBins).
 HIST_BINS = 256
@@ -165,7 +173,7 @@ def clahe_apply(level: np.ndarray, luts: np.ndarray, tile_h: int, tile_w: int) -
     flat = luts.reshape(ty * tx, HIST_BINS)
 
     def at(ry, cx):
-        idx = (ry[:, None] * tx + cx[None, :])
+        idx = ry[:, None] * tx + cx[None, :]
         lo = flat[idx, l0]
         return lo + fr * (flat[idx, l0 + 1] - lo)
 
@@ -174,7 +182,9 @@ def clahe_apply(level: np.ndarray, luts: np.ndarray, tile_h: int, tile_w: int) -
     return top * (1 - ya)[:, None] + bot * ya[:, None]
 
 
-def clahe_lab_continuous(image: np.ndarray, *, clip_limit: float = 2.0, tile_grid: tuple[int, int] = (8, 8)) -> np.ndarray:
+def clahe_lab_continuous(
+    image: np.ndarray, *, clip_limit: float = 2.0, tile_grid: tuple[int, int] = (8, 8)
+) -> np.ndarray:
     """CLAHE on L* with a continuous transfer function; float RGB (0..1) in, float64 out.
 
     The tile transfer functions are OpenCV's (:func:`clahe_tile_luts`, from the histogram

@@ -215,7 +215,9 @@ def xyz_to_lab(xyz: np.ndarray, *, white: np.ndarray = WHITE_D65_XYZ) -> np.ndar
     """XYZ -> CIE 1976 L*a*b* (CIE 15:2004): ``L* = 116 f(Y/Yn) - 16``,
     ``a* = 500 (f(X/Xn) - f(Y/Yn))``, ``b* = 200 (f(Y/Yn) - f(Z/Zn))``."""
     f = _lab_f(_as3(xyz, "xyz") / np.asarray(white, dtype=np.float64))
-    return np.stack([116.0 * f[..., 1] - 16.0, 500.0 * (f[..., 0] - f[..., 1]), 200.0 * (f[..., 1] - f[..., 2])], axis=-1)
+    return np.stack(
+        [116.0 * f[..., 1] - 16.0, 500.0 * (f[..., 0] - f[..., 1]), 200.0 * (f[..., 1] - f[..., 2])], axis=-1
+    )
 
 
 def lab_to_xyz(lab: np.ndarray, *, white: np.ndarray = WHITE_D65_XYZ) -> np.ndarray:

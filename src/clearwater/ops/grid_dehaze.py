@@ -46,11 +46,31 @@ from .dark_channel import atmospheric_light, dark_channel
 from .guided_filter import _window_counts
 
 __all__ = [
-    "CITATION", "MEAN_GRID", "MIN_LIGHT", "SPLIT_RADII", "Dehazing", "FirstPass", "Grids", "dark_grid_factor",
+    "CITATION",
+    "MEAN_GRID",
+    "MIN_LIGHT",
+    "SPLIT_RADII",
+    "Dehazing",
+    "FirstPass",
+    "Grids",
+    "dark_grid_factor",
     "dehaze_after_first_pass",
-    "dehaze_rows", "dehaze_setup", "dehazed_grid", "fast_dehaze", "first_pass_buffers", "frame_blocks",
-    "grid_atmospheric_light", "grid_estimate", "grid_factor", "grid_geometry", "grid_guided_coefficients", "grid_light",
-    "grid_patch", "grids", "part_reads", "pool_first_pass",
+    "dehaze_rows",
+    "dehaze_setup",
+    "dehazed_grid",
+    "fast_dehaze",
+    "first_pass_buffers",
+    "frame_blocks",
+    "grid_atmospheric_light",
+    "grid_estimate",
+    "grid_factor",
+    "grid_geometry",
+    "grid_guided_coefficients",
+    "grid_light",
+    "grid_patch",
+    "grids",
+    "part_reads",
+    "pool_first_pass",
 ]
 
 CITATION = (
@@ -132,7 +152,9 @@ def grids(h: int, w: int, p: dict) -> Grids:
 def _erode(x: np.ndarray, k: int, dst: np.ndarray | None = None) -> np.ndarray:
     if k == 1:
         return x
-    return cv2.erode(x, np.ones((k, k), np.uint8), dst=dst) if dst is not None else cv2.erode(x, np.ones((k, k), np.uint8))
+    return (
+        cv2.erode(x, np.ones((k, k), np.uint8), dst=dst) if dst is not None else cv2.erode(x, np.ones((k, k), np.uint8))
+    )
 
 
 @functools.lru_cache(maxsize=16)
@@ -158,7 +180,9 @@ def _grid_taps(h: int, w: int, s: int) -> tuple[np.ndarray, ...]:
     return taps
 
 
-def _grid_transmission(fmin: np.ndarray, atm: np.ndarray, kd: int, f: int, gw: int, omega: float, g0: int, g1: int) -> np.ndarray:
+def _grid_transmission(
+    fmin: np.ndarray, atm: np.ndarray, kd: int, f: int, gw: int, omega: float, g0: int, g1: int
+) -> np.ndarray:
     """``1 - omega * dark(I / A)`` on coarse rows ``g0 .. g1 - 1`` of the (gh, gw) grid
     from the min-pooled fine grid ``fmin`` (uint8, (ghd, gwd, 3)): the per-channel
     erosion over ``kd`` fine cells, ``min_c E_c / A_c``, area-pooled over ``f x f`` fine
@@ -201,8 +225,9 @@ def frame_blocks(frame: np.ndarray, p: dict) -> dict[str, Any]:
     return {"gain": np.ones(3), "offset": np.zeros(3), "pmin": bmin, "wsum": wsum, "image": img, "pmin_of_p": True}
 
 
-def grid_guided_coefficients(gray: np.ndarray, t: np.ndarray, radius: int, eps: float,
-                               gray2: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+def grid_guided_coefficients(
+    gray: np.ndarray, t: np.ndarray, radius: int, eps: float, gray2: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """:func:`_guided_rows` over the whole (small) grid, its kernels on one thread (2
     threads: the white's 68 x 120 grid at 1080p, 0.18 ms split over both, 0.10 like
     this). ``gray2``: the mean of the squared guide over each cell (default ``gray**2``,
@@ -212,7 +237,9 @@ def grid_guided_coefficients(gray: np.ndarray, t: np.ndarray, radius: int, eps: 
     return on_one_thread(_guided_rows, gray, gray2, t, int(radius), eps)
 
 
-def _guided_rows(gray: np.ndarray, gray2: np.ndarray, t: np.ndarray, radius: int, eps: float) -> tuple[np.ndarray, np.ndarray]:
+def _guided_rows(
+    gray: np.ndarray, gray2: np.ndarray, t: np.ndarray, radius: int, eps: float
+) -> tuple[np.ndarray, np.ndarray]:
     """:func:`~clearwater.ops.guided_filter.guided_filter_coefficients` on the float32
     grid with two OpenCV box filters (4 and 2 channels) instead of six, the arithmetic
     in two small kernels: the same window means (clipped windows, He's
@@ -222,8 +249,12 @@ def _guided_rows(gray: np.ndarray, gray2: np.ndarray, t: np.ndarray, radius: int
     k = (2 * r + 1, 2 * r + 1)
     counts = _window_counts(gh, gw, r, np.dtype(np.float32).str).reshape(-1)
     stack = np.empty((gh, gw, 4), np.float32)
-    _grid_guided_filter.gf_stack(np.ascontiguousarray(gray, np.float32).reshape(-1), np.ascontiguousarray(gray2, np.float32).reshape(-1),
-                    np.ascontiguousarray(t, np.float32).reshape(-1), stack.reshape(-1))
+    _grid_guided_filter.gf_stack(
+        np.ascontiguousarray(gray, np.float32).reshape(-1),
+        np.ascontiguousarray(gray2, np.float32).reshape(-1),
+        np.ascontiguousarray(t, np.float32).reshape(-1),
+        stack.reshape(-1),
+    )
     sums = cv2.boxFilter(stack, -1, k, normalize=False, borderType=cv2.BORDER_CONSTANT)
     ab = np.empty((gh, gw, 2), np.float32)
     _grid_guided_filter.gf_coefficients(sums.reshape(-1), counts, np.float32(eps), ab.reshape(-1))
@@ -259,8 +290,9 @@ def first_pass_buffers(frame: np.ndarray, p: dict) -> tuple[np.ndarray, ...]:
 SPLIT_RADII = 8
 
 
-def dehaze_after_first_pass(frame: np.ndarray, first: FirstPass, stats: dict, p: dict,
-                            matrix: np.ndarray | None) -> np.ndarray:
+def dehaze_after_first_pass(
+    frame: np.ndarray, first: FirstPass, stats: dict, p: dict, matrix: np.ndarray | None
+) -> np.ndarray:
     """From the first pass's outputs (:func:`pool_first_pass`): the grid transmission, the
     grid guided filter, and the final pass (recovery, colour), written over S when S is
     the pass's own (one frame-sized stream less: 1080p, 2 threads, 2-3 % faster).
@@ -310,8 +342,9 @@ def dehaze_setup(frame: np.ndarray, first: FirstPass, stats: dict, p: dict, matr
     mat = None if matrix is None else matrix.astype(np.float32).reshape(-1)
     return Dehazing(
         out,
-        functools.partial(_part_coefficients,
-                          _PartInputs((h, w), smin.reshape(ghd, gwd, 3), graysum, gray2sum, atm, p, s, kd, f, r)),
+        functools.partial(
+            _part_coefficients, _PartInputs((h, w), smin.reshape(ghd, gwd, 3), graysum, gray2sum, atm, p, s, kd, f, r)
+        ),
         functools.partial(_final_rows, _FinalInputs(dst, out, atm, p, s, mat)),
         [(0, h)] if gh < SPLIT_RADII * r else [(0, h // 2), (h // 2, h)],
     )
@@ -366,8 +399,9 @@ def _part_coefficients(inputs: _PartInputs, y0: int, y1: int) -> tuple[np.ndarra
     gray = np.empty((g1 - g0, gw), np.float32)
     gray2 = np.empty((g1 - g0, gw), np.float32)
     counts = _block_counts(h, w, s).reshape(-1)[g0 * gw : g1 * gw]
-    _grid_guided_filter.guide_means(graysum[g0 * gw : g1 * gw], gray2sum[g0 * gw : g1 * gw], counts, gray.reshape(-1),
-                                    gray2.reshape(-1))
+    _grid_guided_filter.guide_means(
+        graysum[g0 * gw : g1 * gw], gray2sum[g0 * gw : g1 * gw], counts, gray.reshape(-1), gray2.reshape(-1)
+    )
     t = _grid_transmission(fmin, atm, kd, f, gw, p["omega"], g0, g1)
     a, b = _guided_rows(gray, gray2, t, r, p["eps"])
     return a[c0 - g0 : c1 - g0], b[c0 - g0 : c1 - g0], c0
@@ -394,11 +428,21 @@ def _final_rows(inputs: _FinalInputs, coef: tuple[np.ndarray, np.ndarray, int], 
     ry0, ry1, rwy, cx0, cx1, cwx = _grid_taps(h, w, s)
     lo, hi = int(ry0[y0]), int(ry1[y1 - 1]) + 1  # the coefficient rows these rows read
     rows = _grid_recover.RecoverRows(
-        src=S[y0:y1].reshape(-1), out=out[y0:y1].reshape(-1), h=y1 - y0, w=w, gw=gw,
+        src=S[y0:y1].reshape(-1),
+        out=out[y0:y1].reshape(-1),
+        h=y1 - y0,
+        w=w,
+        gw=gw,
         mean_a=np.ascontiguousarray(a[lo - c0 : hi - c0]).reshape(-1),
         mean_b=np.ascontiguousarray(b[lo - c0 : hi - c0]).reshape(-1),
-        ry0=ry0[y0:y1] - np.uint64(lo), ry1=ry1[y0:y1] - np.uint64(lo), rwy=rwy[y0:y1], cx0=cx0, cx1=cx1, cwx=cwx,
-        atm=atm.astype(np.float32), t0=np.float32(p["t0"]),
+        ry0=ry0[y0:y1] - np.uint64(lo),
+        ry1=ry1[y0:y1] - np.uint64(lo),
+        rwy=rwy[y0:y1],
+        cx0=cx0,
+        cx1=cx1,
+        cwx=cwx,
+        atm=atm.astype(np.float32),
+        t0=np.float32(p["t0"]),
     )
     if mat is None:
         _grid_recover.recover_u8(*rows)
@@ -421,8 +465,9 @@ def grid_atmospheric_light(x: np.ndarray, p: dict) -> np.ndarray:
     return atmospheric_light(block_pool(x, factor=s, reduce="mean"), dark, top_fraction=p["top_fraction"], mode="mean")
 
 
-def grid_light(shape: tuple[int, ...], p: dict, blocks: dict[str, Any],
-               pmin: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def grid_light(
+    shape: tuple[int, ...], p: dict, blocks: dict[str, Any], pmin: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """``(A, eroded)``: A of the frame ``P = gain I + offset`` (per channel, 0..255 scale;
     ``blocks["gain"]``, ``blocks["offset"]``) from ``pmin``, P's block minima on the dark
     grid ((ghd, gwd, 3) uint8), and the block means of the frame I
@@ -446,8 +491,9 @@ def grid_light(shape: tuple[int, ...], p: dict, blocks: dict[str, Any],
     return atm, eroded
 
 
-def dehazed_grid(shape: tuple[int, ...], p: dict, blocks: dict[str, Any], eroded: np.ndarray,
-                 atm: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def dehazed_grid(
+    shape: tuple[int, ...], p: dict, blocks: dict[str, Any], eroded: np.ndarray, atm: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """``(J, means)``: P (as in :func:`grid_light`) dehazed on the grid of the block sums
     (:data:`MEAN_GRID` guided-filter grids), from its block means
     (``blocks["wsum"]``) and the eroded dark grid of :func:`grid_light`: ``J``
@@ -461,16 +507,27 @@ def dehazed_grid(shape: tuple[int, ...], p: dict, blocks: dict[str, Any], eroded
     gh, gw = grid_geometry(h, w, sw)
     pmean = np.empty((gh, gw, 3), np.float32)
     gray = np.empty((gh, gw), np.float32)
-    _grid_pooling.grid_means(blocks["wsum"], _block_counts(h, w, sw).reshape(-1), gain.astype(np.float32),
-                      (offset / 255.0).astype(np.float32), pmean.reshape(-1), gray.reshape(-1))
+    _grid_pooling.grid_means(
+        blocks["wsum"],
+        _block_counts(h, w, sw).reshape(-1),
+        gain.astype(np.float32),
+        (offset / 255.0).astype(np.float32),
+        pmean.reshape(-1),
+        gray.reshape(-1),
+    )
     t = _pooled_transmission(eroded, atm, sw // s_d, gh, gw, p["omega"])
     a, b = grid_guided_coefficients(gray, t, max(1, round(p["radius"] / sw)), p["eps"])
     j = np.empty((gh * gw, 3), np.float32)
     means = np.empty(3)
     _grid_recover.grid_recover(
-        np.ascontiguousarray(pmean, np.float32).reshape(-1), np.ascontiguousarray(a, np.float32).reshape(-1),
-        np.ascontiguousarray(b, np.float32).reshape(-1), gray.reshape(-1), atm.astype(np.float32),
-        np.float32(p["t0"]), j.reshape(-1), means,
+        np.ascontiguousarray(pmean, np.float32).reshape(-1),
+        np.ascontiguousarray(a, np.float32).reshape(-1),
+        np.ascontiguousarray(b, np.float32).reshape(-1),
+        gray.reshape(-1),
+        atm.astype(np.float32),
+        np.float32(p["t0"]),
+        j.reshape(-1),
+        means,
     )
     return j, means
 
@@ -484,8 +541,9 @@ def grid_estimate(frame: np.ndarray, p: dict) -> dict[str, np.ndarray]:
     return {"atmospheric": atm}
 
 
-def pool_first_pass(src: np.ndarray, p: dict, *, blur: np.ndarray | None = None, amount: float = 0.0,
-                    threshold: float = 0.0) -> FirstPass:
+def pool_first_pass(
+    src: np.ndarray, p: dict, *, blur: np.ndarray | None = None, amount: float = 0.0, threshold: float = 0.0
+) -> FirstPass:
     """The one pass over the frame before the grid work
     (:func:`~clearwater.ops._grid_pooling.sharpen_and_pool`), where S is ``src``, or with
     ``blur`` (``src`` blurred) the unsharp combine ``src + amount (src - blur)`` where
@@ -499,8 +557,21 @@ def pool_first_pass(src: np.ndarray, p: dict, *, blur: np.ndarray | None = None,
         src = src.copy()
     dst = np.empty(src.shape, np.uint8) if sharpen else src
     _grid_pooling.sharpen_and_pool(
-        src.reshape(-1), (blur if sharpen else src).reshape(-1), dst.reshape(-1), h, w, s_d, ghd, gwd, f,
-        np.float32(amount), np.float32(threshold), sharpen, graysum, smin, gray2sum,
+        src.reshape(-1),
+        (blur if sharpen else src).reshape(-1),
+        dst.reshape(-1),
+        h,
+        w,
+        s_d,
+        ghd,
+        gwd,
+        f,
+        np.float32(amount),
+        np.float32(threshold),
+        sharpen,
+        graysum,
+        smin,
+        gray2sum,
     )
     return FirstPass(dst, graysum, gray2sum, smin, sharpen)  # (without sharpening S is src)
 

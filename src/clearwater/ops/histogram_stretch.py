@@ -23,7 +23,9 @@ def _order_index(n: int, low_percent: float, high_percent: float) -> tuple[int, 
     return lo, max(hi, lo)
 
 
-def saturation_limits(values: np.ndarray, *, low_percent: float = 1.0, high_percent: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+def saturation_limits(
+    values: np.ndarray, *, low_percent: float = 1.0, high_percent: float = 1.0
+) -> tuple[np.ndarray, np.ndarray]:
     """Per-channel stretch limits that saturate ``low_percent`` and ``high_percent`` of pixels.
 
     Parameters

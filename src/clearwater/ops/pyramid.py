@@ -107,9 +107,7 @@ def collapse_pyramid(pyramid: Sequence[np.ndarray]) -> np.ndarray:
     return x
 
 
-def pyramid_fusion(
-    inputs: Sequence[np.ndarray], weights: Sequence[np.ndarray], *, levels: int = 5
-) -> np.ndarray:
+def pyramid_fusion(inputs: Sequence[np.ndarray], weights: Sequence[np.ndarray], *, levels: int = 5) -> np.ndarray:
     """Blend ``inputs`` with per-pixel ``weights`` level by level (Burt and Adelson 1983).
 
     Parameters
@@ -127,7 +125,9 @@ def pyramid_fusion(
         The collapsed fused pyramid, the inputs' shape and dtype (not clipped).
     """
     if len(inputs) == 0 or len(inputs) != len(weights):
-        raise ValueError(f"inputs and weights must be non-empty and of equal length, got {len(inputs)} and {len(weights)}")
+        raise ValueError(
+            f"inputs and weights must be non-empty and of equal length, got {len(inputs)} and {len(weights)}"
+        )
     first = _float(inputs[0], "inputs[0]")
     fused: list[np.ndarray] | None = None
     for k, (img, w) in enumerate(zip(inputs, weights)):

@@ -23,9 +23,7 @@ from .._checks import positive_int
 __all__ = ["quadtree_region"]
 
 
-def quadtree_region(
-    score_map: np.ndarray, *, statistic: str = "mean", min_side: int = 8
-) -> tuple[int, int, int, int]:
+def quadtree_region(score_map: np.ndarray, *, statistic: str = "mean", min_side: int = 8) -> tuple[int, int, int, int]:
     """Region ``(top, bottom, left, right)`` (half-open) reached by repeatedly keeping the
     quadrant of lowest ``statistic`` of ``score_map`` ("mean" or "var") until its
     larger side is at most ``min_side`` (or it cannot be split). Ties keep the first

@@ -106,7 +106,9 @@ def multi_scale_retinex(
     return out[:, :, 0] if x.ndim == 2 else out
 
 
-def colour_restoration(image: np.ndarray, *, alpha: float = ALPHA_JOBSON1997, beta: float = BETA_JOBSON1997) -> np.ndarray:
+def colour_restoration(
+    image: np.ndarray, *, alpha: float = ALPHA_JOBSON1997, beta: float = BETA_JOBSON1997
+) -> np.ndarray:
     """``C_i = beta [log(alpha I_i) - log sum_j I_j]`` of an RGB image in 0..255 (plus ``OFFSET``)."""
     x = np.asarray(image, dtype=np.float64 if image.dtype == np.float64 else np.float32) + OFFSET
     t = x.dtype.type

@@ -92,7 +92,11 @@ ENCODINGS: dict[str, _Layout] = {
     "rgba16": _Layout(4, 2, "rgba"),
     "bgra16": _Layout(4, 2, "bgra"),
     "mono16": _Layout(1, 2, "mono"),
-    **{f"bayer_{p}{bits}": _Layout(1, bits // 8, "bayer", code) for p, code in _BAYER_TO_RGB.items() for bits in (8, 16)},
+    **{
+        f"bayer_{p}{bits}": _Layout(1, bits // 8, "bayer", code)
+        for p, code in _BAYER_TO_RGB.items()
+        for bits in (8, 16)
+    },
 }
 
 
@@ -152,27 +156,35 @@ def decode_image(msg: Any) -> DecodedImage:
     encoding = str(msg.encoding).strip().lower()
     layout = ENCODINGS.get(encoding)
     if layout is None:
-        raise MalformedImage(f"image encoding {msg.encoding!r} is not supported; valid: {', '.join(ENCODINGS)}",
-                             kind="unsupported encoding")
+        raise MalformedImage(
+            f"image encoding {msg.encoding!r} is not supported; valid: {', '.join(ENCODINGS)}",
+            kind="unsupported encoding",
+        )
     try:
         height, width, step = int(msg.height), int(msg.width), int(msg.step)
     except (TypeError, ValueError) as exc:
-        raise MalformedImage(f"image height {msg.height!r}, width {msg.width!r} and step {msg.step!r} must be integers",
-                             kind="field not a number") from exc
+        raise MalformedImage(
+            f"image height {msg.height!r}, width {msg.width!r} and step {msg.step!r} must be integers",
+            kind="field not a number",
+        ) from exc
     if height <= 0 or width <= 0:
         raise MalformedImage(f"image size {width}x{height} is empty", kind="empty size")
     row = width * layout.channels * layout.depth
     if step < row:
-        raise MalformedImage(f"image step {step} is shorter than a row of {width} {encoding} pixels ({row} bytes)",
-                             kind="short step")
+        raise MalformedImage(
+            f"image step {step} is shorter than a row of {width} {encoding} pixels ({row} bytes)", kind="short step"
+        )
     try:
         buf = np.frombuffer(msg.data, dtype=np.uint8)
     except (TypeError, ValueError) as exc:
-        raise MalformedImage(f"image data of type {type(msg.data).__name__} is not a byte buffer",
-                             kind="data not bytes") from exc
+        raise MalformedImage(
+            f"image data of type {type(msg.data).__name__} is not a byte buffer", kind="data not bytes"
+        ) from exc
     if buf.size != step * height:
-        raise MalformedImage(f"image data holds {buf.size} bytes; {width}x{height} {encoding} with step {step} needs {step * height}",
-                             kind="wrong data size")
+        raise MalformedImage(
+            f"image data holds {buf.size} bytes; {width}x{height} {encoding} with step {step} needs {step * height}",
+            kind="wrong data size",
+        )
     rows = buf.reshape(height, step)[:, :row]
     if layout.depth == 2:
         order = ">u2" if int(msg.is_bigendian) else "<u2"
@@ -195,7 +207,9 @@ def decode_image(msg: Any) -> DecodedImage:
     elif layout.order in ("rgba", "bgra"):
         alpha = cv2.extractChannel(np.ascontiguousarray(samples), 3)
         color = samples if layout.depth == 1 else _reduce16(samples)
-        rgb = cv2.cvtColor(np.ascontiguousarray(color), cv2.COLOR_RGBA2RGB if layout.order == "rgba" else cv2.COLOR_BGRA2RGB)
+        rgb = cv2.cvtColor(
+            np.ascontiguousarray(color), cv2.COLOR_RGBA2RGB if layout.order == "rgba" else cv2.COLOR_BGRA2RGB
+        )
     elif layout.order == "rgb":
         rgb = np.array(samples, order="C")
     else:
@@ -252,12 +266,15 @@ def decode_compressed(msg: Any) -> np.ndarray:
     try:
         buf = np.frombuffer(msg.data, dtype=np.uint8)
     except (TypeError, ValueError) as exc:
-        raise MalformedImage(f"compressed image data of type {type(msg.data).__name__} is not a byte buffer",
-                             kind="data not bytes") from exc
+        raise MalformedImage(
+            f"compressed image data of type {type(msg.data).__name__} is not a byte buffer", kind="data not bytes"
+        ) from exc
     bgr = cv2.imdecode(buf, cv2.IMREAD_COLOR) if buf.size else None
     if bgr is None:
-        raise MalformedImage(f"compressed image (format {msg.format!r}, {buf.size} bytes) does not decode",
-                             kind="compressed does not decode")
+        raise MalformedImage(
+            f"compressed image (format {msg.format!r}, {buf.size} bytes) does not decode",
+            kind="compressed does not decode",
+        )
     return np.ascontiguousarray(bgr[:, :, ::-1])
 
 

@@ -54,10 +54,22 @@ __all__ = [
 
 #: The node's own parameters (the method's are added by :func:`parameter_specs`).
 NODE_PARAMS: tuple[Param, ...] = (
-    Param("method", DEFAULT_METHOD, "enhancement method (see `clearwater methods`)", kind=str, choices=tuple(method_names())),
+    Param(
+        "method",
+        DEFAULT_METHOD,
+        "enhancement method (see `clearwater methods`)",
+        kind=str,
+        choices=tuple(method_names()),
+    ),
     Param("smoothing", True, "smooth the method's global statistics over time (stream layer)", kind=bool),
     Param("time_constant", 1.0, "smoothing time constant, seconds", low=0.01, high=60.0),
-    Param("scene_cut", DEFAULT_SCENE_CUT, "histogram distance that restarts the smoothing (1 disables it)", low=0.01, high=1.0),
+    Param(
+        "scene_cut",
+        DEFAULT_SCENE_CUT,
+        "histogram distance that restarts the smoothing (1 disables it)",
+        low=0.01,
+        high=1.0,
+    ),
     Param("publish_compressed", False, "also publish image_enhanced/compressed (JPEG)", kind=bool),
     Param("jpeg_quality", 90, "JPEG quality of image_enhanced/compressed", kind=int, low=1, high=100),
 )

@@ -68,26 +68,58 @@ def reconfigure_type(specs: Sequence[Param], values: dict | None = None) -> type
         elif p.kind is str:
             lo, hi = "", ""
         else:
-            lo = p.kind(p.low) if p.low is not None else (-2**31 if p.kind is int else -float("inf"))
+            lo = p.kind(p.low) if p.low is not None else (-(2**31) if p.kind is int else -float("inf"))
             hi = p.kind(p.high) if p.high is not None else (2**31 - 1 if p.kind is int else float("inf"))
         edit = ""
         if p.choices:
             enum = [
-                {"name": c.replace("-", "_"), "type": "str", "value": c, "description": c, "srcline": 0,
-                 "srcfile": "", "ctype": "std::string", "cconsttype": "const char * const"}
+                {
+                    "name": c.replace("-", "_"),
+                    "type": "str",
+                    "value": c,
+                    "description": c,
+                    "srcline": 0,
+                    "srcfile": "",
+                    "ctype": "std::string",
+                    "cconsttype": "const char * const",
+                }
                 for c in p.choices
             ]
             edit = repr({"enum": enum, "enum_description": p.help})
         default = p.kind(values.get(p.name, p.default))
-        params.append({
-            "name": p.name, "type": kind, "default": default, "level": 1 << min(i, 30),
-            "description": p.help, "min": lo, "max": hi, "srcline": 0, "srcfile": "clearwater",
-            "edit_method": edit, "ctype": kind, "cconsttype": f"const {kind}",
-        })
+        params.append(
+            {
+                "name": p.name,
+                "type": kind,
+                "default": default,
+                "level": 1 << min(i, 30),
+                "description": p.help,
+                "min": lo,
+                "max": hi,
+                "srcline": 0,
+                "srcfile": "clearwater",
+                "edit_method": edit,
+                "ctype": kind,
+                "cconsttype": f"const {kind}",
+            }
+        )
     group = {
-        "name": "Default", "type": "", "state": True, "cstate": "true", "id": 0, "parent": 0,
-        "parameters": params, "groups": [], "srcline": 0, "srcfile": "clearwater", "class": "DEFAULT",
-        "parentclass": "", "parentname": "Default", "field": "default", "upper": "DEFAULT", "lower": "groups",
+        "name": "Default",
+        "type": "",
+        "state": True,
+        "cstate": "true",
+        "id": 0,
+        "parent": 0,
+        "parameters": params,
+        "groups": [],
+        "srcline": 0,
+        "srcfile": "clearwater",
+        "class": "DEFAULT",
+        "parentclass": "",
+        "parentname": "Default",
+        "field": "default",
+        "upper": "DEFAULT",
+        "lower": "groups",
     }
     all_level = 0
     for q in params:
@@ -186,11 +218,19 @@ class Ros1Node:
         self.republish_info = bool(private.get(REPUBLISH_CAMERA_INFO, False))
         unknown = [k for k in self.core.ignored if k != REPUBLISH_CAMERA_INFO]
         if unknown:
-            rospy.logwarn("clearwater: ignoring private parameters %s (not parameters of method %r or of the node)",
-                          unknown, self.core.method)
+            rospy.logwarn(
+                "clearwater: ignoring private parameters %s (not parameters of method %r or of the node)",
+                unknown,
+                self.core.method,
+            )
         self.diag = Diagnostics()
-        self.worker = FrameWorker(self._enhance_and_publish, wanted=self.wanted, warn=rospy.logwarn, diag=self.diag,
-                                  warn_period=_WARN_PERIOD_S)
+        self.worker = FrameWorker(
+            self._enhance_and_publish,
+            wanted=self.wanted,
+            warn=rospy.logwarn,
+            diag=self.diag,
+            warn_period=_WARN_PERIOD_S,
+        )
         self._warn = KindThrottle(_WARN_PERIOD_S)
         self._sub_lock = threading.Lock()
         self._sub = None
@@ -203,14 +243,20 @@ class Ros1Node:
         listener = _Listener(self)
         self.pub = rospy.Publisher("image_enhanced", self._ImageOut, queue_size=1, subscriber_listener=listener)
         # beside the (possibly remapped) image topic, as image_transport names it
-        self.pub_c = rospy.Publisher(rospy.resolve_name("image_enhanced") + "/compressed", self._CompressedOut,
-                                     queue_size=1, subscriber_listener=listener)
+        self.pub_c = rospy.Publisher(
+            rospy.resolve_name("image_enhanced") + "/compressed",
+            self._CompressedOut,
+            queue_size=1,
+            subscriber_listener=listener,
+        )
         self.pub_info = None
         if self.republish_info:
             out_ns = rospy.resolve_name("image_enhanced").rsplit("/", 1)[0]
             info_out = f"{out_ns}/camera_info"
             if info_out == rospy.resolve_name("camera_info"):
-                rospy.logwarn("clearwater: ~republish_camera_info ignored: %s is already beside image_enhanced", info_out)
+                rospy.logwarn(
+                    "clearwater: ~republish_camera_info ignored: %s is already beside image_enhanced", info_out
+                )
             else:
                 self.pub_info = rospy.Publisher(info_out, self._CameraInfoOut, queue_size=1, latch=True)
                 self._info_sub = rospy.Subscriber("camera_info", CameraInfo, self._on_info, queue_size=1)
@@ -219,8 +265,12 @@ class Ros1Node:
         self.worker.start()
         self._timer = rospy.Timer(rospy.Duration(1.0), self._tick)
         self.update_subscription()
-        rospy.loginfo("clearwater: %s -> %s with method %r", rospy.resolve_name("image_raw"),
-                      rospy.resolve_name("image_enhanced"), self.core.method)
+        rospy.loginfo(
+            "clearwater: %s -> %s with method %r",
+            rospy.resolve_name("image_raw"),
+            rospy.resolve_name("image_enhanced"),
+            self.core.method,
+        )
 
     # -- subscription only while someone listens ------------------------------------
     def wanted(self) -> bool:
@@ -233,8 +283,9 @@ class Ros1Node:
         with self._sub_lock:
             want = self._running and self.wanted()
             if want and self._sub is None:
-                self._sub = self.rospy.Subscriber("image_raw", self._Image, self._on_image, queue_size=1,
-                                                  buff_size=BUFF_SIZE)
+                self._sub = self.rospy.Subscriber(
+                    "image_raw", self._Image, self._on_image, queue_size=1, buff_size=BUFF_SIZE
+                )
             elif not want and self._sub is not None:
                 self._sub.unregister()
                 self._sub = None
@@ -253,8 +304,15 @@ class Ros1Node:
 
     def _enhance_and_publish(self, msg: Any) -> None:
         out, rgb = self.core.process_image(msg, msg.header.stamp.to_sec())
-        img = self._ImageOut(header=msg.header, height=out.height, width=out.width, encoding=out.encoding,
-                             is_bigendian=out.is_bigendian, step=out.step, data=out.data)
+        img = self._ImageOut(
+            header=msg.header,
+            height=out.height,
+            width=out.width,
+            encoding=out.encoding,
+            is_bigendian=out.is_bigendian,
+            step=out.step,
+            data=out.data,
+        )
         self.pub.publish(img)
         if self.core.values["publish_compressed"] and self.pub_c.get_num_connections() > 0:
             fmt, data = self.core.compress(rgb)
@@ -320,10 +378,13 @@ class Ros1Node:
         from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 
         rep = self.diag.report(method=self.core.method, subscribed=self.wanted())
-        status = DiagnosticStatus(level=rep.level,
-                                  name=f"clearwater: {self.rospy.get_name()}", message=rep.message,
-                                  hardware_id=self.rospy.resolve_name("image_raw"),
-                                  values=[KeyValue(key=k, value=v) for k, v in rep.values])
+        status = DiagnosticStatus(
+            level=rep.level,
+            name=f"clearwater: {self.rospy.get_name()}",
+            message=rep.message,
+            hardware_id=self.rospy.resolve_name("image_raw"),
+            values=[KeyValue(key=k, value=v) for k, v in rep.values],
+        )
         arr = self._DiagnosticArray(status=[status])
         arr.header.stamp = self.rospy.Time.now()
         self.pub_diag.publish(arr)

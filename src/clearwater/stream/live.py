@@ -52,7 +52,15 @@ import numpy as np
 from ..api import DEFAULT_METHOD
 from .enhancer import StreamEnhancer
 
-__all__ = ["LatestFrame", "LiveEnhancer", "LiveServer", "open_source", "parse_address", "parse_allow_host", "serve_live"]
+__all__ = [
+    "LatestFrame",
+    "LiveEnhancer",
+    "LiveServer",
+    "open_source",
+    "parse_address",
+    "parse_allow_host",
+    "serve_live",
+]
 
 #: Seconds of history behind the frames-per-second figures.
 _RATE_WINDOW = 2.0
@@ -155,7 +163,9 @@ def open_source(source: str | int, *, loop: bool = True, stop: threading.Event |
     path = Path(text)
     is_file = path.exists()
     if not is_file and not re.match(r"^[a-zA-Z][a-zA-Z0-9+.-]*://", text):
-        raise SourceError(f"--source {text!r}: no such file, and not a camera index (0, 1...) or a URL (rtsp://, http://...)")
+        raise SourceError(
+            f"--source {text!r}: no such file, and not a camera index (0, 1...) or a URL (rtsp://, http://...)"
+        )
     try:
         container = av.open(text, "r", timeout=10.0)
     except av.FFmpegError as exc:
@@ -533,8 +543,10 @@ class LiveServer(ThreadingHTTPServer):
             value = f"{value}:80"  # a browser leaves out the default port
         if value in self.allowed_hosts:
             return None
-        return (f"forbidden: Host {header.strip()!r} is not this server (allowed: {allowed}); "
-                "start clearwater live with --allow-host NAME to accept another name\n")
+        return (
+            f"forbidden: Host {header.strip()!r} is not this server (allowed: {allowed}); "
+            "start clearwater live with --allow-host NAME to accept another name\n"
+        )
 
     # -- a bounded number of connection threads ---------------------------------------
     def process_request(self, request: socket.socket, client_address: Any) -> None:
@@ -562,8 +574,10 @@ class LiveServer(ThreadingHTTPServer):
     def _refuse(self, request: socket.socket) -> None:
         """Answer 503 from the accepting thread, without waiting on the client."""
         body = f"busy: {self.max_connections} connections are open; try again later\n".encode()
-        head = ("HTTP/1.1 503 Service Unavailable\r\nContent-Type: text/plain; charset=utf-8\r\n"
-                f"Content-Length: {len(body)}\r\nRetry-After: 5\r\nConnection: close\r\n\r\n").encode()
+        head = (
+            "HTTP/1.1 503 Service Unavailable\r\nContent-Type: text/plain; charset=utf-8\r\n"
+            f"Content-Length: {len(body)}\r\nRetry-After: 5\r\nConnection: close\r\n\r\n"
+        ).encode()
         try:
             request.setblocking(False)
             try:
@@ -582,8 +596,11 @@ class LiveServer(ThreadingHTTPServer):
 
         exc = sys.exc_info()[1]
         if isinstance(exc, _GONE):
-            _log.debug("client %s disconnected: %s", client_address[0] if client_address else "?",
-                       f"{type(exc).__name__}: {exc}")
+            _log.debug(
+                "client %s disconnected: %s",
+                client_address[0] if client_address else "?",
+                f"{type(exc).__name__}: {exc}",
+            )
         else:
             _log.error("error serving %s", client_address, exc_info=exc)
 
@@ -634,13 +651,22 @@ def parse_address(text: str) -> tuple[str, int]:
     return host or "127.0.0.1", int(port)
 
 
-def serve_live(live: LiveEnhancer, host: str = "127.0.0.1", port: int = 8080, *, allow_hosts: Sequence[str] = (),
-               timeout: float = DEFAULT_TIMEOUT, max_connections: int = DEFAULT_MAX_CONNECTIONS) -> LiveServer:
+def serve_live(
+    live: LiveEnhancer,
+    host: str = "127.0.0.1",
+    port: int = 8080,
+    *,
+    allow_hosts: Sequence[str] = (),
+    timeout: float = DEFAULT_TIMEOUT,
+    max_connections: int = DEFAULT_MAX_CONNECTIONS,
+) -> LiveServer:
     """Start ``live`` and a :class:`LiveServer` for it in a background thread; returns the server.
 
     ``allow_hosts``, ``timeout`` and ``max_connections`` are those of :class:`LiveServer`.
     """
     server = LiveServer(live, host, port, allow_hosts=allow_hosts, timeout=timeout, max_connections=max_connections)
     live.start()
-    threading.Thread(target=server.serve_forever, kwargs={"poll_interval": 0.2}, name="clearwater-http", daemon=True).start()
+    threading.Thread(
+        target=server.serve_forever, kwargs={"poll_interval": 0.2}, name="clearwater-http", daemon=True
+    ).start()
     return server

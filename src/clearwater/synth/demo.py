@@ -106,10 +106,12 @@ def build_demo(
                 score = psnr(out, truth)
                 result.scores[(scene, label, m)] = score
                 cells.append((m, f"images/{stem}_{m}.png", score))
-            rows.append({"scene": scene, "label": label, "water": water, "truth": f"images/{scene}_truth.png",
-                         "cells": cells})
-    result.index.write_text(_page(rows, waters, usable, result.missing_methods, size, light, particles, seed),
-                            encoding="utf-8")
+            rows.append(
+                {"scene": scene, "label": label, "water": water, "truth": f"images/{scene}_truth.png", "cells": cells}
+            )
+    result.index.write_text(
+        _page(rows, waters, usable, result.missing_methods, size, light, particles, seed), encoding="utf-8"
+    )
     result.seconds = time.perf_counter() - start
     return result
 
@@ -177,7 +179,9 @@ def _page(rows, waters, methods, missing, size, light, particles, seed) -> str:
     lamps = LIGHTS[light]
     lamp_text = (
         f"{len(lamps)} lamp{'s' if len(lamps) != 1 else ''} beside the camera, beam half-power half-angle "
-        f"{lamps[0].half_angle_deg:.0f}&deg;" if lamps else "no lamp (daylight from above)"
+        f"{lamps[0].half_angle_deg:.0f}&deg;"
+        if lamps
+        else "no lamp (daylight from above)"
     )
     parts = [
         "<!doctype html><html lang='en'><head><meta charset='utf-8'>",
@@ -216,8 +220,10 @@ def _page(rows, waters, methods, missing, size, light, particles, seed) -> str:
     ]
     if missing:
         items = "".join(f"<li><code>{e(m)}</code>: {e(why)}</li>" for m, why in missing.items())
-        parts.append("<section class='card warn'>Methods left out or incomplete (not registered in this build, "
-                     f"or failed while rendering; each reason below):<ul>{items}</ul></section>")
+        parts.append(
+            "<section class='card warn'>Methods left out or incomplete (not registered in this build, "
+            f"or failed while rendering; each reason below):<ul>{items}</ul></section>"
+        )
     scenes: dict[str, list[dict]] = {}
     for row in rows:
         scenes.setdefault(row["scene"], []).append(row)
@@ -226,23 +232,31 @@ def _page(rows, waters, methods, missing, size, light, particles, seed) -> str:
         parts.append(f"<section class='card'><h2>{e(SCENE_CAPTIONS.get(scene, scene))}</h2>")
         for row in srows:
             best = max((c[2] for c in row["cells"]), default=None)
-            parts.append(f"<h3>{e(row['label'].capitalize())} water <span class='tag {e(row['label'])}'>"
-                         f"{e(row['water'])}</span></h3>")
+            parts.append(
+                f"<h3>{e(row['label'].capitalize())} water <span class='tag {e(row['label'])}'>"
+                f"{e(row['water'])}</span></h3>"
+            )
             parts.append(f"<div class='row' style='grid-template-columns:repeat({ncols},minmax(0,1fr))'>")
             for name, src, score in row["cells"]:
                 title = "raw" if name == "raw" else name
                 cls = " class='best'" if score == best and len(row["cells"]) > 1 else ""
-                parts.append(f"<figure{cls}><img src='{e(src)}' alt='{e(scene)} {e(row['label'])} {e(name)}' "
-                             f"><figcaption><b>{e(title)}</b><span class='psnr'>PSNR "
-                             f"{_fmt_db(score)}</span></figcaption></figure>")
-            parts.append(f"<figure><img src='{e(row['truth'])}' alt='{e(scene)} ground truth'>"
-                         "<figcaption><b>ground truth</b><span class='psnr'>the clean scene</span></figcaption>"
-                         "</figure></div>")
+                parts.append(
+                    f"<figure{cls}><img src='{e(src)}' alt='{e(scene)} {e(row['label'])} {e(name)}' "
+                    f"><figcaption><b>{e(title)}</b><span class='psnr'>PSNR "
+                    f"{_fmt_db(score)}</span></figcaption></figure>"
+                )
+            parts.append(
+                f"<figure><img src='{e(row['truth'])}' alt='{e(scene)} ground truth'>"
+                "<figcaption><b>ground truth</b><span class='psnr'>the clean scene</span></figcaption>"
+                "</figure></div>"
+            )
         parts.append("</section>")
-    parts.append("</main><footer>Made by <code>clearwater demo</code>. References: J. S. Jaffe, "
-                 "&ldquo;Computer modeling and the design of optimal underwater imaging systems&rdquo;, IEEE J. "
-                 "Oceanic Eng. 15(2), 1990; D. Akkaynak and T. Treibitz, &ldquo;A revised underwater image "
-                 "formation model&rdquo;, CVPR 2018; N. G. Jerlov, <i>Marine Optics</i>, Elsevier, 1976; "
-                 "A. Bricaud, A. Morel and L. Prieur, Limnol. Oceanogr. 26, 1981.</footer>")
+    parts.append(
+        "</main><footer>Made by <code>clearwater demo</code>. References: J. S. Jaffe, "
+        "&ldquo;Computer modeling and the design of optimal underwater imaging systems&rdquo;, IEEE J. "
+        "Oceanic Eng. 15(2), 1990; D. Akkaynak and T. Treibitz, &ldquo;A revised underwater image "
+        "formation model&rdquo;, CVPR 2018; N. G. Jerlov, <i>Marine Optics</i>, Elsevier, 1976; "
+        "A. Bricaud, A. Morel and L. Prieur, Limnol. Oceanogr. 26, 1981.</footer>"
+    )
     parts.append(f"<div id='zoom'><img alt='enlarged'></div><script>{_JS}</script></body></html>\n")
     return "".join(parts)

@@ -176,8 +176,11 @@ def render_underwater(
         raise ValueError(f"depth_m has shape {depth.shape}, expected {clean_rgb.shape[:2]} (the image's H, W)")
     if not np.all(np.isfinite(depth)) or depth.min() <= 0:
         raise ValueError("depth_m must be finite and positive (metres) everywhere")
-    for name, value, low, high in (("turbidity", turbidity, 0.0, 20.0), ("particles", particles, 0.0, 10.0),
-                                   ("noise", noise, 0.0, 10.0)):
+    for name, value, low, high in (
+        ("turbidity", turbidity, 0.0, 20.0),
+        ("particles", particles, 0.0, 10.0),
+        ("noise", noise, 0.0, 10.0),
+    ):
         if not np.isfinite(value) or not (low <= value <= high) or (name == "turbidity" and value == 0):
             raise ValueError(f"{name} must be in {'(' if name == 'turbidity' else '['}{low}, {high}], got {value!r}")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):

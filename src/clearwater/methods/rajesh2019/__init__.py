@@ -72,9 +72,23 @@ from .reference import _reference, _reference_cc, _reference_clahe
 from .schedule import _process
 
 __all__ = [
-    "CITATION", "METHODS", "MIN_LIGHT", "MIN_WHITE", "P_BALANCE", "P_CLAHE", "P_DCP", "P_SHARPEN", "P_STRETCH", "P_WHITE",
-    "THESIS_CLAHE_CLIP", "THESIS_CLAHE_CLIP_OPENCV", "WHITE_GRID", "dark_grid_factor", "grid_atmospheric_light",
-    "grid_factor", "grid_patch",
+    "CITATION",
+    "METHODS",
+    "MIN_LIGHT",
+    "MIN_WHITE",
+    "P_BALANCE",
+    "P_CLAHE",
+    "P_DCP",
+    "P_SHARPEN",
+    "P_STRETCH",
+    "P_WHITE",
+    "THESIS_CLAHE_CLIP",
+    "THESIS_CLAHE_CLIP_OPENCV",
+    "WHITE_GRID",
+    "dark_grid_factor",
+    "grid_atmospheric_light",
+    "grid_factor",
+    "grid_patch",
 ]
 
 METHODS = {
@@ -92,7 +106,8 @@ METHODS = {
     "rajesh2019-clahe": Method(
         name="rajesh2019-clahe",
         summary="Thesis pipeline with CLAHE on L* of L*a*b* as the colour correction (stretch -> sharpen -> DCP -> CLAHE).",
-        citation=CITATION + "; K. Zuiderveld, 'Contrast limited adaptive histogram equalization', Graphics Gems IV, 1994",
+        citation=CITATION
+        + "; K. Zuiderveld, 'Contrast limited adaptive histogram equalization', Graphics Gems IV, 1994",
         params=P_STRETCH + P_SHARPEN + P_DCP + P_CLAHE,
         render=_render_clahe,
         estimate=_estimate_clahe,

@@ -119,8 +119,9 @@ def _grid_estimate(frame: np.ndarray, p: dict, *, stretch: bool, want_white: boo
     return _estimate_grids(frame, p, _estimate_limits(frame, p, stretch=stretch), want_white=want_white)
 
 
-def _estimate_limits(frame: np.ndarray, p: dict, *, stretch: bool, blocks: dict | None = None,
-                     extremes: tuple | None = None) -> dict[str, Any]:
+def _estimate_limits(
+    frame: np.ndarray, p: dict, *, stretch: bool, blocks: dict | None = None, extremes: tuple | None = None
+) -> dict[str, Any]:
     """The first half of :func:`_grid_estimate`: the block statistics of the frame on the
     dark-channel grid and the stretch limits (``low``, ``high``, 0..1, and as the affine
     ``gain``, ``offset`` on 0..255) when ``stretch``; ``pmin`` is P's block minima once
@@ -180,8 +181,9 @@ def _estimate_grids(frame: np.ndarray, p: dict, lim: dict[str, Any], *, want_whi
     return stats
 
 
-def _fast_dehaze(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool, sharpen: bool,
-                 matrix: np.ndarray | None) -> np.ndarray:
+def _fast_dehaze(
+    frame: np.ndarray, stats: dict, p: dict, *, stretch: bool, sharpen: bool, matrix: np.ndarray | None
+) -> np.ndarray:
     """Fast path from the frame to the recovered (and colour-corrected) uint8 image."""
     first = _first_pass(frame, stats, p, stretch=stretch, sharpen=sharpen)
     return dehaze_after_first_pass(frame, first, stats, p, matrix)
@@ -195,10 +197,10 @@ def _chain_first_pass(frame: np.ndarray, stats: dict, p: dict, *, stretch: bool,
     if not sharpen:
         return pool_first_pass(src, p)
     g = _gaussian_taps(float(p["sigma"]))
-    blur = cv2.sepFilter2D(src, -1, g, g, dst=_buffer("rgb_b", frame.shape, np.uint8),
-                           borderType=cv2.BORDER_REFLECT_101)
+    blur = cv2.sepFilter2D(
+        src, -1, g, g, dst=_buffer("rgb_b", frame.shape, np.uint8), borderType=cv2.BORDER_REFLECT_101
+    )
     return pool_first_pass(src, p, blur=blur, amount=p["amount"], threshold=p["threshold"])
-
 
 
 def _stretch_u8(frame: np.ndarray, low: np.ndarray, high: np.ndarray, dst: np.ndarray | None = None) -> np.ndarray:
@@ -209,8 +211,13 @@ def _stretch_u8(frame: np.ndarray, low: np.ndarray, high: np.ndarray, dst: np.nd
     a = np.ascontiguousarray(frame)
     out = np.empty_like(a) if dst is None else dst
     w = a.shape[1]
-    kernels.affine_u8(a.reshape(-1), out.reshape(-1), 3 * w, np.tile(gain.astype(np.float32), w),
-                     np.tile(offset.astype(np.float32), w))
+    kernels.affine_u8(
+        a.reshape(-1),
+        out.reshape(-1),
+        3 * w,
+        np.tile(gain.astype(np.float32), w),
+        np.tile(offset.astype(np.float32), w),
+    )
     return out
 
 
@@ -245,10 +252,23 @@ def _fused_first_pass(frame: np.ndarray, stats: dict, p: dict, nbands: int = 0, 
     dst = np.empty(frame.shape, np.uint8)  # S, then the output over it (the final pass works row by row)
     nbands = min(gh, nbands or 4 * numba.get_num_threads())  # (bands of the coarse grid's rows)
     job = kernels.StretchSharpenPool(
-        img=np.ascontiguousarray(frame).reshape(-1), dst=dst.reshape(-1), h=h, w=w, s=s_d, gh=ghd, gw=gwd, f=f,
-        grow=np.tile(gain.astype(np.float32), w), orow=np.tile(offset.astype(np.float32), w),
-        taps=_gaussian_taps(float(p["sigma"])).reshape(-1), amount=np.float32(p["amount"]),
-        threshold=np.float32(p["threshold"]), graysum=graysum, bmin=smin, gray2sum=gray2sum, nbands=nbands,
+        img=np.ascontiguousarray(frame).reshape(-1),
+        dst=dst.reshape(-1),
+        h=h,
+        w=w,
+        s=s_d,
+        gh=ghd,
+        gw=gwd,
+        f=f,
+        grow=np.tile(gain.astype(np.float32), w),
+        orow=np.tile(offset.astype(np.float32), w),
+        taps=_gaussian_taps(float(p["sigma"])).reshape(-1),
+        amount=np.float32(p["amount"]),
+        threshold=np.float32(p["threshold"]),
+        graysum=graysum,
+        bmin=smin,
+        gray2sum=gray2sum,
+        nbands=nbands,
     )
 
     def call(lo: int, hi: int) -> None:

@@ -14,7 +14,12 @@ from ...ops._grid_pooling import add_luma_squares, add_pooled, pool_2x2, pool_3x
 from ...ops._jit import JIT, JIT_FAST
 
 __all__ = [
-    "FUSED_BLUR_TAPS", "StretchSharpenPool", "affine_u8", "channel_extremes", "colour_matrix_u8", "histogram3",
+    "FUSED_BLUR_TAPS",
+    "StretchSharpenPool",
+    "affine_u8",
+    "channel_extremes",
+    "colour_matrix_u8",
+    "histogram3",
     "stretch_sharpen_pool",
 ]
 
@@ -126,8 +131,28 @@ FUSED_BLUR_TAPS = 7
 
 
 @nb.njit(parallel=True, **JIT_FAST)
-def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, f, grow, orow, taps, amount, threshold, graysum, bmin, gray2sum, nbands,
-                         band_lo, band_hi, within):  # pragma: no cover
+def stretch_sharpen_pool(
+    img,
+    dst,
+    h,
+    w,
+    s,
+    gh,
+    gw,
+    f,
+    grow,
+    orow,
+    taps,
+    amount,
+    threshold,
+    graysum,
+    bmin,
+    gray2sum,
+    nbands,
+    band_lo,
+    band_hi,
+    within,
+):  # pragma: no cover
     """Eq. 6.1 stretch, Gaussian blur, unsharp combine and pooling onto the grid, in one
     read of the frame and one write of ``S``.
 
@@ -277,7 +302,16 @@ def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, f, grow, orow, taps, amount,
             if s == 2:  # the usual dark grid: statistics from the block's two rows at its end
                 if y % 2 == 1 or y == h - 1:
                     gi = y // 2
-                    pool_2x2(dst[2 * gi * n3 : (2 * gi + 1) * n3], rd, y % 2 == 1, w, gw, bmin[gi * gw * 3 : (gi + 1) * gw * 3], fine[0], fine[1])
+                    pool_2x2(
+                        dst[2 * gi * n3 : (2 * gi + 1) * n3],
+                        rd,
+                        y % 2 == 1,
+                        w,
+                        gw,
+                        bmin[gi * gw * 3 : (gi + 1) * gw * 3],
+                        fine[0],
+                        fine[1],
+                    )
                     ci = gi // f
                     add_pooled(fine, f, graysum[ci * gwc : (ci + 1) * gwc], gray2sum[ci * gwc : (ci + 1) * gwc])
             elif s == 3:  # the 4K dark grid: the same from the block's three rows
@@ -289,8 +323,20 @@ def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, f, grow, orow, taps, amount,
                     r0 = dst[y0 * n3 : (y0 + 1) * n3]
                     ra = dst[(y0 + 1) * n3 : (y0 + 2) * n3] if ka > 0 else r0
                     rb = rd if kb > 0 else r0
-                    pool_3x3(r0, ra, rb, ka, kb, w, bmin[gi * gw * 3 : (gi + 1) * gw * 3], fine[0], fine[1],
-                              scratch8[0][: gw * 3], bsum3, lsq)
+                    pool_3x3(
+                        r0,
+                        ra,
+                        rb,
+                        ka,
+                        kb,
+                        w,
+                        bmin[gi * gw * 3 : (gi + 1) * gw * 3],
+                        fine[0],
+                        fine[1],
+                        scratch8[0][: gw * 3],
+                        bsum3,
+                        lsq,
+                    )
                     ci = gi // f
                     add_pooled(fine, f, graysum[ci * gwc : (ci + 1) * gwc], gray2sum[ci * gwc : (ci + 1) * gwc])
             else:  # any other grid: per-column accumulators over the block's rows
@@ -301,8 +347,20 @@ def stretch_sharpen_pool(img, dst, h, w, s, gh, gw, f, grow, orow, taps, amount,
                 add_luma_squares(rd, w, rowsq)
                 if (y + 1) % s == 0 or y == h - 1:  # the last row of grid row y // s
                     gi = y // s
-                    pool_block_row(rowmin, rowsum, rowsq, w, s, gw, bmin[gi * gw * 3 : (gi + 1) * gw * 3], fine[0], fine[1],
-                                    scratch8, scratch16, sums)
+                    pool_block_row(
+                        rowmin,
+                        rowsum,
+                        rowsq,
+                        w,
+                        s,
+                        gw,
+                        bmin[gi * gw * 3 : (gi + 1) * gw * 3],
+                        fine[0],
+                        fine[1],
+                        scratch8,
+                        scratch16,
+                        sums,
+                    )
                     ci = gi // f
                     add_pooled(fine, f, graysum[ci * gwc : (ci + 1) * gwc], gray2sum[ci * gwc : (ci + 1) * gwc])
                     rowsum[:] = 0

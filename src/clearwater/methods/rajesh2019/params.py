@@ -11,8 +11,17 @@ from ..dcp import P_DCP
 from ..registry import Param
 
 __all__ = [
-    "CITATION", "MIN_LIGHT", "MIN_WHITE", "P_BALANCE", "P_CLAHE", "P_DCP", "P_SHARPEN", "P_STRETCH", "P_WHITE",
-    "THESIS_CLAHE_CLIP", "THESIS_CLAHE_CLIP_OPENCV",
+    "CITATION",
+    "MIN_LIGHT",
+    "MIN_WHITE",
+    "P_BALANCE",
+    "P_CLAHE",
+    "P_DCP",
+    "P_SHARPEN",
+    "P_STRETCH",
+    "P_WHITE",
+    "THESIS_CLAHE_CLIP",
+    "THESIS_CLAHE_CLIP_OPENCV",
 ]
 
 CITATION = (
@@ -33,7 +42,14 @@ THESIS_CLAHE_CLIP_OPENCV = matlab_clip_limit(THESIS_CLAHE_CLIP)
 # --------------------------------------------------------------------------- params
 
 P_STRETCH = (
-    Param("clip_percent", 0.0, "percent of pixels saturated at each end by the stretch (0 = Eq. 6.1 min/max)", float, 0.0, 49.0),
+    Param(
+        "clip_percent",
+        0.0,
+        "percent of pixels saturated at each end by the stretch (0 = Eq. 6.1 min/max)",
+        float,
+        0.0,
+        49.0,
+    ),
 )
 P_SHARPEN = (
     Param("sigma", 1.0, "unsharp mask: Gaussian sigma in pixels", float, 0.3, 10.0),

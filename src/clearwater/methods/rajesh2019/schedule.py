@@ -149,7 +149,11 @@ def _process(frame: np.ndarray, **p: Any) -> np.ndarray:
 
     def helper() -> None:
         try:
-            lim = _estimate_limits(frame, p, stretch=True, blocks=blocks.result(), extremes=extremes) if within else first_lim
+            lim = (
+                _estimate_limits(frame, p, stretch=True, blocks=blocks.result(), extremes=extremes)
+                if within
+                else first_lim
+            )
             stats = _estimate_grids(frame, p, lim, want_white=True)
             setup = dehaze_setup(frame, first, stats, p, _adaptation(stats, p))
             with cond:
