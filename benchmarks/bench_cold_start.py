@@ -30,7 +30,6 @@ import tempfile
 import time
 from pathlib import Path
 
-
 from clearwater.api import DEFAULT_METHOD
 from clearwater.io.image import write_image
 from clearwater.synth.demo import DEMO_METHODS

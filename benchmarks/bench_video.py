@@ -29,11 +29,10 @@ SAMPLE = ROOT.parent / "shared" / "datasets" / "video" / "degraded_video.mp4"
 
 
 def bench_speed(video: Path, method: str) -> None:
-    from clearwater.stream.transcode import enhance_video
-
     import os
 
     import clearwater
+    from clearwater.stream.transcode import enhance_video
 
     warm = clearwater.enhance(np.zeros((64, 64, 3), np.uint8) + 80, method=method)  # JIT compile outside the timing
     with tempfile.TemporaryDirectory() as tmp:
@@ -85,9 +84,8 @@ def bench_flicker(video: Path, methods: list[str], time_constant: float) -> None
 
 
 def bench_live(video: Path, method: str, seconds: float) -> None:
-    from clearwater.stream.live import LiveEnhancer
-
     import clearwater
+    from clearwater.stream.live import LiveEnhancer
 
     clearwater.enhance(np.zeros((64, 64, 3), np.uint8) + 80, method=method)  # JIT compile first
     live = LiveEnhancer(str(video), method=method, loop=True).start()

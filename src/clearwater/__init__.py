@@ -7,6 +7,8 @@
 """
 
 from . import _threads  # noqa: F401  (first: sets numba's and OpenMP's environment before numba loads)
+
+# isort: split
 from . import _jit
 
 _jit.configure_cache()  # numba's cache folder, chosen before any kernel compiles

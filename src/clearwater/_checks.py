@@ -6,7 +6,8 @@ ValueError whose one line names the parameter, what it must be and the value giv
 
 from __future__ import annotations
 
-from typing import Any, Collection
+from collections.abc import Collection
+from typing import Any
 
 __all__ = ["one_of", "positive_int"]
 

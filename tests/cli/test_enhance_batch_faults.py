@@ -16,13 +16,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from badfiles import bit_flipped_jpeg, png_claiming
 from PIL import Image
 from typer.testing import CliRunner
 
 from clearwater.cli import app
-from badfiles import bit_flipped_jpeg, png_claiming
 from clearwater.io.image import read_image, write_image
-
 
 CLI = [sys.executable, "-m", "clearwater"]
 

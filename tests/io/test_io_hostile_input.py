@@ -11,10 +11,10 @@ import threading
 import cv2
 import numpy as np
 import pytest
+from badfiles import bit_flipped_jpeg, photo
 from PIL import Image
 
 import clearwater
-from badfiles import bit_flipped_jpeg, photo
 from clearwater.io import image as image_io
 from clearwater.io.image import ImageReadError, read_image, read_image_with_meta, write_image
 

@@ -238,7 +238,6 @@ def test_writer_validates_codec_crf_and_frames(tmp_path):
 def test_written_video_gets_normal_file_permissions(tmp_path):
     import os
     import stat
-
     from fractions import Fraction
 
     import numpy as np

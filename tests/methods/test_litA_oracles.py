@@ -146,9 +146,8 @@ def test_litA_clahe_default_clip_is_matlab_default():
 
 def test_litA_icm_stretches_saturation_and_intensity_to_full_range():
     from clearwater.methods.icm import icm_apply, icm_stats
-    from clearwater.ops.hsi import saturation_intensity
-
     from clearwater.ops.histogram_stretch import saturation_limits, stretch_between
+    from clearwater.ops.hsi import saturation_intensity
 
     x = scene() / 255.0
     out = icm_apply(x, icm_stats(x, clip=0.0))
@@ -162,8 +161,8 @@ def test_litA_icm_stretches_saturation_and_intensity_to_full_range():
 
 def test_litA_icm_keeps_hue_of_the_rgb_stretch():
     from clearwater.methods.icm import icm_apply, icm_stats
-    from clearwater.ops.hsi import rgb_to_hsi
     from clearwater.ops.histogram_stretch import saturation_limits, stretch_between
+    from clearwater.ops.hsi import rgb_to_hsi
 
     x = scene() / 255.0
     out = icm_apply(x, icm_stats(x, clip=0.0))

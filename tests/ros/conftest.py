@@ -44,9 +44,9 @@ def rospy():
         warnings.simplefilter("ignore")  # Debian's ROS 1 modules may use deprecated APIs
         try:
             mod = import_rospy()
-            import sensor_msgs.msg  # noqa: F401
-            import dynamic_reconfigure.client  # noqa: F401
             import diagnostic_msgs.msg  # noqa: F401
+            import dynamic_reconfigure.client  # noqa: F401
+            import sensor_msgs.msg  # noqa: F401
         except ImportError as exc:
             pytest.skip(f"rospy not importable: {str(exc).splitlines()[0]}")
     return mod

@@ -6,11 +6,10 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from clearwater.api import DEFAULT_METHOD
-import numpy as np
-
 from clearwater.io.image import read_image
 from clearwater.io.video import VideoFrame, VideoReader
 from clearwater.methods import get_method

@@ -21,7 +21,8 @@ tested) without ROS 2.
 from __future__ import annotations
 
 import array
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 from clearwater.methods import Param
 from clearwater.ros.node_logic import Diagnostics, EnhancerCore, FrameWorker, parameter_specs, stamp_seconds

@@ -16,7 +16,7 @@ own, as a robot would enhance each frame. For video, consecutive frames are the 
 
 from __future__ import annotations
 
-from typing import Iterable
+from collections.abc import Iterable
 
 import cv2
 import numpy as np

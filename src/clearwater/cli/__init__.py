@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import typer
 
-from . import bag, bench, demo, enhance, metrics, methods, speed, synth, train, video, warmup
+from . import bag, bench, demo, enhance, methods, metrics, speed, synth, train, video, warmup
 
 app = typer.Typer(
     name="clearwater",

@@ -25,7 +25,7 @@ def parse_size(text: str, *, option: str = "--size") -> tuple[int, int]:
     return int(m.group(1)), int(m.group(2))
 
 
-def fail(message: str, code: int = 2) -> "typer.Exit":
+def fail(message: str, code: int = 2) -> typer.Exit:
     """Print one red error line and return the Exit to raise."""
     console.print(f"[bold red]error:[/] {escape(message)}", highlight=False)  # paths may hold "[...]"
     return typer.Exit(code)

@@ -22,7 +22,7 @@ def register(app: typer.Typer) -> None:
     def demo_cmd(
         output: Path = typer.Option(Path("demo-output"), "-o", "--output", help="Folder for index.html and images/."),
         size: str = typer.Option("640x480", "--size", help="Scene size WxH."),
-        methods: Optional[list[str]] = typer.Option(
+        methods: list[str] | None = typer.Option(
             None, "--method", "-m", help=f"Method to show (repeatable; default: {', '.join(DEMO_METHODS)})."
         ),
         seed: int = typer.Option(0, "--seed", help="Seed for scenes, particles and noise."),

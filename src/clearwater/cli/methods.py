@@ -20,7 +20,7 @@ def register(app: typer.Typer) -> None:
 
     @app.command("methods")
     def methods_cmd(
-        names: Optional[list[str]] = typer.Argument(None, metavar="NAME", help="Methods to show (default: all)."),
+        names: list[str] | None = typer.Argument(None, metavar="NAME", help="Methods to show (default: all)."),
         fmt: str = typer.Option("table", "--format", help="Output format: table or json."),
     ) -> None:
         """List every method (or the NAMEs given): description, citation, parameters with defaults."""

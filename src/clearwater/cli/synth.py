@@ -92,7 +92,7 @@ def register(app: typer.Typer) -> None:
 
     @app.command("synth")
     def synth_cmd(
-        clean: Optional[list[Path]] = typer.Argument(
+        clean: list[Path] | None = typer.Argument(
             None, metavar="CLEAN", help="Clean images or folders; none: the built-in scenes."
         ),
         output: Path = typer.Option(

@@ -18,7 +18,7 @@ def register(app: typer.Typer) -> None:
 
     @app.command("warmup")
     def warmup_cmd(
-        methods: Optional[list[str]] = typer.Option(
+        methods: list[str] | None = typer.Option(
             None,
             "--method",
             "-m",

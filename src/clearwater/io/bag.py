@@ -25,9 +25,10 @@ import re
 import shutil
 import sqlite3
 import tempfile
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Iterator, Mapping, Sequence
+from typing import Any
 
 from ..api import DEFAULT_METHOD
 from ..methods import get_method
@@ -218,11 +219,10 @@ def _messages(reader: Any, src: Path, errors: tuple) -> Iterator[tuple[Any, int,
 
 
 def _read_errors() -> tuple[type[BaseException], ...]:
+    import apsw  # rosbags reads sqlite3 storage with apsw (a dependency of rosbags)
     from rosbags.highlevel import AnyReaderError
     from rosbags.rosbag1 import ReaderError as Reader1Error
     from rosbags.rosbag2 import ReaderError as Reader2Error
-
-    import apsw  # rosbags reads sqlite3 storage with apsw (a dependency of rosbags)
 
     return (
         AnyReaderError,

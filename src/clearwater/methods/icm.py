@@ -21,8 +21,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..ops.hsi import rescale_saturation_intensity, saturation_intensity
 from ..ops.histogram_stretch import saturation_limits, stretch_between
+from ..ops.hsi import rescale_saturation_intensity, saturation_intensity
 from .registry import Method, Param
 
 

@@ -20,8 +20,9 @@ parameters declared once, here, as :class:`Param` objects. It has up to three pa
 from __future__ import annotations
 
 import difflib
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -144,7 +145,7 @@ class Method:
         apply: Callable[..., np.ndarray],
         luts: Callable[..., np.ndarray] | None = None,
         uses: tuple[str, ...] = (),
-    ) -> "Method":
+    ) -> Method:
         """A method defined by its global statistics and how it applies them.
 
         ``statistics(x, **rest)``: the global statistics of an RGB image (what a stream

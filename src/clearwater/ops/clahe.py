@@ -25,7 +25,7 @@ import math
 import cv2
 import numpy as np
 
-from .colour_spaces import srgb_to_lab, lab_to_srgb
+from .colour_spaces import lab_to_srgb, srgb_to_lab
 
 __all__ = [
     "HIST_BINS",

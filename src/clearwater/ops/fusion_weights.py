@@ -27,7 +27,7 @@ All functions take float32 or float64 arrays and return ``(H, W)`` maps in that 
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import cv2
 import numpy as np

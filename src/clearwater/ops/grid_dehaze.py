@@ -33,7 +33,8 @@ by part). :func:`grid_estimate` and :func:`fast_dehaze` are the whole method.
 from __future__ import annotations
 
 import functools
-from typing import Any, Callable, NamedTuple
+from collections.abc import Callable
+from typing import Any, NamedTuple
 
 import cv2
 import numba

@@ -29,7 +29,7 @@ returned   as the input        same float dtype
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from collections.abc import Sequence
 
 import cv2
 import numpy as np

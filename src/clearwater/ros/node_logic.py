@@ -19,8 +19,9 @@ import math
 import threading
 import time
 from collections import deque
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import Any, Callable, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -435,7 +436,7 @@ class FrameWorker:
         self._running = True
         self._thread = threading.Thread(target=self._run, name=name, daemon=True)
 
-    def start(self) -> "FrameWorker":
+    def start(self) -> FrameWorker:
         self._thread.start()
         return self
 

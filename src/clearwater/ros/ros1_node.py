@@ -34,7 +34,8 @@ import struct
 import sys
 import threading
 import types
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 from ..methods import Param
 from ._malloc import keep_large_buffers

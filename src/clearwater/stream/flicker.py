@@ -21,7 +21,7 @@ a fixed transform still scores 0 on flat frames.
 
 from __future__ import annotations
 
-from typing import Iterable
+from collections.abc import Iterable
 
 import numba
 import numpy as np

@@ -40,11 +40,12 @@ import statistics
 import threading
 import time
 from collections import deque
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from importlib import resources
 from pathlib import Path
-from typing import Any, Iterator, Mapping, Sequence
+from typing import Any
 
 import cv2
 import numpy as np
@@ -339,7 +340,7 @@ class LiveEnhancer:
         self.output.close()
 
     # -- control ------------------------------------------------------------------
-    def start(self) -> "LiveEnhancer":
+    def start(self) -> LiveEnhancer:
         """Start the capture and processing threads."""
         for target, name in ((self._capture, "clearwater-capture"), (self._process, "clearwater-process")):
             t = threading.Thread(target=target, name=name, daemon=True)
@@ -407,7 +408,7 @@ def _page() -> bytes:
 
 
 class _Handler(BaseHTTPRequestHandler):
-    server: "LiveServer"
+    server: LiveServer
     protocol_version = "HTTP/1.1"
 
     def setup(self) -> None:

@@ -34,7 +34,6 @@ from . import kernels
 from .params import MIN_WHITE
 from .white import _white, _white_from_hist
 
-
 _WORKSPACE = threading.local()
 
 

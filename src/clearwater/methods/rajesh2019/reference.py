@@ -14,9 +14,9 @@ from ...ops.colour_balance import colour_balance
 from ...ops.colour_spaces import linear_to_srgb, srgb_to_linear
 from ...ops.contrast_stretch import contrast_stretch, stretch_limits
 from ...ops.dark_channel import LUMA, recover, transmission
+from ...ops.grid_dehaze import MIN_LIGHT, grid_atmospheric_light
 from ...ops.guided_filter import guided_filter
 from ...ops.unsharp_mask import unsharp_mask
-from ...ops.grid_dehaze import MIN_LIGHT, grid_atmospheric_light
 from .white import _white
 
 

@@ -26,7 +26,6 @@ from .fast import (
     _render,
 )
 
-
 #: Chunks of rows per dehazing part in which :func:`_process`'s two threads share the
 #: final pass: each thread does its own part's, then what is left of the other's. On a
 #: quiet machine the parts end about together (0.4 % slower than without sharing); with
