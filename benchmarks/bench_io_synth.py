@@ -37,10 +37,10 @@ def main() -> None:
             path = Path(tmp) / f"a{suffix}"
             write_image(path, img)
             data = np.fromfile(path, np.uint8)
-            ours_r = _median_ms(lambda: read_image(path), 5)
-            cv_r = _median_ms(lambda: cv2.imdecode(data, cv2.IMREAD_COLOR), 5)
-            ours_w = _median_ms(lambda: write_image(path, img), 5)
-            cv_w = _median_ms(lambda: cv2.imencode(suffix, img), 5)
+            ours_r = _median_ms(lambda path=path: read_image(path), 5)
+            cv_r = _median_ms(lambda data=data: cv2.imdecode(data, cv2.IMREAD_COLOR), 5)
+            ours_w = _median_ms(lambda path=path: write_image(path, img), 5)
+            cv_w = _median_ms(lambda suffix=suffix: cv2.imencode(suffix, img), 5)
             print(
                 f"  {suffix:5s} read {ours_r:7.1f} (opencv {cv_r:7.1f})   write {ours_w:7.1f} (opencv encode {cv_w:7.1f})"
             )
@@ -49,7 +49,12 @@ def main() -> None:
         clean = builtin_scenes(size)["mine-wall"]
         depth = scene_distance_map("mine-wall", size)
         for light in ("none", "lamp", "two-lamps"):
-            ms = _median_ms(lambda: render_underwater(clean, depth, water="mine-brown", light=light, particles=1.0), 3)
+            ms = _median_ms(
+                lambda clean=clean, depth=depth, light=light: render_underwater(
+                    clean, depth, water="mine-brown", light=light, particles=1.0
+                ),
+                3,
+            )
             print(f"  {size[0]}x{size[1]} {light:9s} {ms:8.1f}")
 
 

@@ -98,7 +98,7 @@ def bench_live(video: Path, method: str, seconds: float) -> None:
     lat, proc = live.timings()
     stats = live.stats()
     live.stop()
-    waits = sorted(a - b for a, b in zip(lat, proc))
+    waits = sorted(a - b for a, b in zip(lat, proc, strict=True))
     q = lambda xs, p: sorted(xs)[min(len(xs) - 1, int(p * len(xs)))] * 1e3  # noqa: E731
     frame_ms = 1e3 / 29.97
     print(

@@ -127,7 +127,7 @@ def main() -> int:
     print(f"{'figure':<44} {'old':>9} {'new':>9} {'new/old':>8}  per-round new/old")
     for key, v in figures.items():
         old, new = statistics.median(v["old"]), statistics.median(v["new"])
-        rounds = sorted(n / o for o, n in zip(v["old"], v["new"]))
+        rounds = sorted(n / o for o, n in zip(v["old"], v["new"], strict=False))
         print(f"{key:<44} {old:>9.2f} {new:>9.2f} {new / old:>8.3f}  {rounds[0]:.3f}-{rounds[-1]:.3f}")
     return 0
 

@@ -13,8 +13,16 @@ from . import _jit
 
 _jit.configure_cache()  # numba's cache folder, chosen before any kernel compiles
 
-from .api import DEFAULT_METHOD, enhance, methods
-from .io import ImageMeta, ImageReadError, ImageWriteError, read_image, read_image_with_meta, write_image
+# the cache folder is set before these modules import numba
+from .api import DEFAULT_METHOD, enhance, methods  # noqa: E402
+from .io import (  # noqa: E402
+    ImageMeta,
+    ImageReadError,
+    ImageWriteError,
+    read_image,
+    read_image_with_meta,
+    write_image,
+)
 
 __all__ = [
     "enhance",

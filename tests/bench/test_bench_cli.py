@@ -71,7 +71,10 @@ def test_results_are_tidy_and_full_reference_metrics_present(bench_run):
     methods = {r["method"] for r in rows}
     assert methods == {"input", "identity", "gray-world"}
     # identity scores exactly as the input does
-    get = lambda m, k: sorted(float(r["value"]) for r in rows if r["method"] == m and r["metric"] == k)
+
+    def get(m, k):
+        return sorted(float(r["value"]) for r in rows if r["method"] == m and r["metric"] == k)
+
     np.testing.assert_allclose(get("identity", "psnr"), get("input", "psnr"))
     assert len(get("gray-world", "psnr")) == 3
 

@@ -77,5 +77,5 @@ def test_point_labels_stay_inside_the_plot():
     svg = scatter_svg(
         [("a-long-method-name", 1.0, 1.0), ("b-long-method-name", 1000.0, 2.0)], x_label="x", y_label="y", width=640
     )
-    for left, top, right, bottom in _label_boxes(svg):
+    for left, top, right, _bottom in _label_boxes(svg):
         assert left >= 0 and right <= 640 and top >= 0, (left, right, top)

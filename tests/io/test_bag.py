@@ -77,7 +77,9 @@ def test_bag_copies_every_message_and_adds_enhanced_topic(tmp_path, kind, camera
     assert set(after) == {TOPIC, "/note", "/cam/image_enhanced"}
     for topic in (TOPIC, "/note"):  # copied unchanged: same bag times, same bytes
         assert [(t, raw) for t, raw, _ in after[topic]] == [(t, raw) for t, raw, _ in before[topic]]
-    for (t_in, _, m_in), (t_out, _, m_out), frame in zip(before[TOPIC], after["/cam/image_enhanced"], frames):
+    for (t_in, _, m_in), (t_out, _, m_out), frame in zip(
+        before[TOPIC], after["/cam/image_enhanced"], frames, strict=True
+    ):
         assert t_out == t_in
         assert _hdr(m_out.header) == _hdr(m_in.header)
         assert m_out.encoding == "bgr8"
@@ -108,7 +110,7 @@ def test_bag_compressed_png_topic_gives_compressed_enhanced_topic(tmp_path, kind
     assert [t.out_topic for t in summary.topics] == ["/cam/image_enhanced/compressed"]
     outs = _read(dst, kind)["/cam/image_enhanced/compressed"]
     assert len(outs) == 2
-    for (_, _, m), frame in zip(outs, frames):
+    for (_, _, m), frame in zip(outs, frames, strict=True):
         assert "png" in m.format
         rgb = cv2.imdecode(np.asarray(m.data), cv2.IMREAD_COLOR)[:, :, ::-1]
         np.testing.assert_array_equal(rgb, clearwater.enhance(frame, method))

@@ -250,8 +250,8 @@ def test_litA_red_channel_prior_recovers_synthetic_haze():
     J[::5, ::5] = (1.0, 0.0, 0.0)  # a pixel obeying the prior in every 15x15 window
     A = np.array([0.1, 0.6, 0.75])
     t = 0.6
-    I = J * t + A * (1 - t)
-    img = np.clip(np.rint(I * 255), 0, 255).astype(np.uint8)
+    hazy = J * t + A * (1 - t)
+    img = np.clip(np.rint(hazy * 255), 0, 255).astype(np.uint8)
     m = get_method("red-channel-prior")
     params = dict(m.defaults(), omega=1.0)
     out = _render(img, {"background": A}, **params)

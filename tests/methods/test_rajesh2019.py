@@ -181,7 +181,7 @@ def test_two_frames_in_flight_give_the_serial_results():
     serial = [clearwater.enhance(f, method="rajesh2019") for f in frames]
     with ThreadPoolExecutor(max_workers=2) as pool:
         concurrent = list(pool.map(lambda f: clearwater.enhance(f, method="rajesh2019"), frames))
-    for a, b in zip(serial, concurrent):
+    for a, b in zip(serial, concurrent, strict=True):
         np.testing.assert_array_equal(a, b)
 
 

@@ -34,7 +34,7 @@ def _resize_1d_by_hand(signal: np.ndarray, out_len: int) -> np.ndarray:
         w = [scale * _keys(scale * (u - j)) if shrink else _keys(u - j) for j in taps]
         total = sum(w)
         mirror = list(range(1, n + 1)) + list(range(n, 0, -1))
-        out[x - 1] = sum(wi / total * signal[mirror[(j - 1) % (2 * n)] - 1] for wi, j in zip(w, taps))
+        out[x - 1] = sum(wi / total * signal[mirror[(j - 1) % (2 * n)] - 1] for wi, j in zip(w, taps, strict=True))
     return out
 
 

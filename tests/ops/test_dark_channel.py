@@ -39,8 +39,8 @@ def test_recovery_inverts_the_haze_model():
     J = RNG.random((30, 30, 3)) * 0.8 + 0.1
     A = np.array([0.7, 0.8, 0.9])
     t = np.full((30, 30), 0.6)
-    I = J * t[..., None] + A * (1 - t[..., None])
-    np.testing.assert_allclose(dc.recover(I, t, A, t0=0.1), J, atol=1e-12)
+    hazy = J * t[..., None] + A * (1 - t[..., None])
+    np.testing.assert_allclose(dc.recover(hazy, t, A, t0=0.1), J, atol=1e-12)
 
 
 def test_transmission_formula():
@@ -55,9 +55,9 @@ def test_dehaze_restores_contrast_of_synthetic_haze():
     J = np.stack([0.1 + 0.6 * ((xx // 20 + yy // 20) % 2), 0.2 + 0.3 * (xx / 160), 0.15 + 0.5 * (yy / 120)], axis=-1)
     A = np.array([0.8, 0.85, 0.9])
     t = 0.5
-    I = J * t + A * (1 - t)
-    out = dc.dehaze(I, patch=5, radius=20, eps=1e-3)
-    assert np.abs(out - J).mean() < 0.5 * np.abs(I - J).mean()
+    hazy = J * t + A * (1 - t)
+    out = dc.dehaze(hazy, patch=5, radius=20, eps=1e-3)
+    assert np.abs(out - J).mean() < 0.5 * np.abs(hazy - J).mean()
 
 
 @pytest.mark.parametrize(

@@ -40,10 +40,10 @@ def test_litB_quadtree_finds_the_flat_corner_and_stops():
     rng = np.random.default_rng(3)
     m = rng.random((64, 64))
     m[40:, :24] = 0.5  # a flat patch at the bottom-left
-    t, b, l, r = quadtree_region(m, statistic="var", min_side=8)
+    top, bottom, left, right = quadtree_region(m, statistic="var", min_side=8)
     # 64 -> bottom-left 32 -> its bottom-left 16 (all flat) -> four flat 8s: the first wins
-    assert (t, b, l, r) == (48, 56, 0, 8)
-    assert m[t:b, l:r].var() == 0.0
+    assert (top, bottom, left, right) == (48, 56, 0, 8)
+    assert m[top:bottom, left:right].var() == 0.0
 
 
 def test_litB_quadtree_tiny_and_errors():

@@ -120,7 +120,7 @@ def test_ros1_node_output_header_and_pixels_equal_enhance(ros_client, start_node
     frames = [_frame(i) for i in range(3)]
     msgs = [_image_msg(rospy, f, stamp_ns=1_700_000_000_000_000_000 + i * 33_000_000) for i, f in enumerate(frames)]
     assert _send_and_collect(pub, got, msgs), "node published fewer frames than it was sent"
-    for sent, frame, out in zip(msgs, frames, got.msgs):
+    for sent, frame, out in zip(msgs, frames, got.msgs, strict=False):
         assert _header_tuple(out.header) == _header_tuple(sent.header)
         assert out.encoding == "bgr8" and (out.height, out.width) == frame.shape[:2]
         np.testing.assert_array_equal(_decode_bgr8(out), clearwater.enhance(frame, method))

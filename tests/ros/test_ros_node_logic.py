@@ -270,13 +270,13 @@ def test_eight_kinds_of_fault_in_a_second_give_eight_lines_each_naming_its_kind(
         kinds = _malformed_messages()
         for n, msg in enumerate(kinds.values(), start=1):
             worker.offer(msg)
-            assert _wait(lambda: worker.diag.malformed == n)
+            assert _wait(lambda n=n: worker.diag.malformed == n)
         assert len(warnings) == 8
-        for kind, line in zip(kinds, warnings):
+        for kind, line in zip(kinds, warnings, strict=True):
             assert f"malformed frame ({kind})" in line and "suppressed" not in line
         for n in range(9, 14):  # five more of one kind: throttled
             worker.offer(kinds["short step"])
-            assert _wait(lambda: worker.diag.malformed == n)
+            assert _wait(lambda n=n: worker.diag.malformed == n)
         assert len(warnings) == 8
     finally:
         worker.stop()

@@ -37,7 +37,7 @@ def test_known_value_for_jumping_gain_and_offset():
     frames = [(_frame(s) // 2) * 2 for s in range(3)]
     gains = [1.0, 0.5, 1.0]
     offsets = [10, 30, 0]
-    pairs = [(f, (f * g + o).astype(np.uint8)) for f, g, o in zip(frames, gains, offsets)]
+    pairs = [(f, (f * g + o).astype(np.uint8)) for f, g, o in zip(frames, gains, offsets, strict=True)]
     expected = []
     for t in (1, 2):
         mean_in = frames[t].reshape(-1, 3).mean(axis=0)

@@ -170,7 +170,7 @@ def test_slow_processing_drops_frames_instead_of_queueing(tmp_path):
     assert stats["frames_out"] + stats["dropped"] == 30
     # no backlog: a frame waits at most for the one being processed
     lat, proc = live.timings()
-    assert max(l - p for l, p in zip(lat, proc)) <= max(proc) + 0.05
+    assert max(t - p for t, p in zip(lat, proc, strict=True)) <= max(proc) + 0.05
 
 
 def _get(port: int, path: str, host: str | None, timeout: float = 10.0) -> tuple[int, bytes]:
@@ -320,7 +320,7 @@ def test_half_open_clients_are_closed_after_the_timeout_and_threads_stay_bounded
 
 def test_on_port_80_a_host_without_port_is_the_same_host(live_server):
     try:
-        server = live_server(port=80)
+        live_server(port=80)
     except OSError as exc:  # taken, or not allowed to bind below 1024
         pytest.skip(f"cannot listen on 127.0.0.1:80: {exc}")
     assert _get(80, "/stats.json", "localhost")[0] == 200

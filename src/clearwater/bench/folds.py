@@ -41,7 +41,7 @@ def scene_groups(images: Sequence[np.ndarray], *, threshold: float = 0.9) -> lis
             a = parent[a]
         return a
 
-    for i, j in zip(*np.nonzero(np.triu(corr > threshold, k=1))):
+    for i, j in zip(*np.nonzero(np.triu(corr > threshold, k=1)), strict=True):
         parent[root(int(i))] = root(int(j))
     return [root(i) for i in range(len(images))]
 

@@ -19,7 +19,7 @@ def histogram_svg(hist: list[list[float]], *, width: int = 180, height: int = 70
     ]
     parts.append(f'<rect x="0" y="0" width="{width}" height="{height}" fill="#fafafa" stroke="#ddd"/>')
     top = 16 if title else 4  # a band for the title, so a tall first bin never hides it
-    for colour, ch in zip(_COLOURS, hist):
+    for colour, ch in zip(_COLOURS, hist, strict=True):
         pts = " ".join(
             f"{(i + 0.5) * width / bins:.1f},{height - 2 - (v / peak) * (height - 2 - top):.1f}"
             for i, v in enumerate(ch)
@@ -104,8 +104,13 @@ def scatter_svg(
         y0, y1 = y0 - 0.5, y1 + 0.5
     padx, pady = 0.06 * (x1 - x0), 0.08 * (y1 - y0)
     x0, x1, y0, y1 = x0 - padx, x1 + padx, y0 - pady, y1 + pady
-    sx = lambda v: ml + (fx(v) - x0) / (x1 - x0) * (width - ml - mr)
-    sy = lambda v: height - mb - (v - y0) / (y1 - y0) * (height - mt - mb)
+
+    def sx(v: float) -> float:
+        return ml + (fx(v) - x0) / (x1 - x0) * (width - ml - mr)
+
+    def sy(v: float) -> float:
+        return height - mb - (v - y0) / (y1 - y0) * (height - mt - mb)
+
     out = [
         f'<svg class="scatter" viewBox="0 0 {width} {height}" width="{width}" height="{height}" role="img" aria-label="{escape(y_label)} against {escape(x_label)}">'
     ]

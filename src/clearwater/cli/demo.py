@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
 
 import typer
 from rich.console import Console
@@ -11,6 +10,8 @@ from rich.markup import escape
 
 from ..synth.demo import DEMO_METHODS, build_demo
 from ._common import check_output_folder, fail, parse_size
+
+_DEMO_METHODS_TEXT = ", ".join(DEMO_METHODS)
 
 console = Console(stderr=True, soft_wrap=True)
 
@@ -23,7 +24,7 @@ def register(app: typer.Typer) -> None:
         output: Path = typer.Option(Path("demo-output"), "-o", "--output", help="Folder for index.html and images/."),
         size: str = typer.Option("640x480", "--size", help="Scene size WxH."),
         methods: list[str] | None = typer.Option(
-            None, "--method", "-m", help=f"Method to show (repeatable; default: {', '.join(DEMO_METHODS)})."
+            None, "--method", "-m", help=f"Method to show (repeatable; default: {_DEMO_METHODS_TEXT})."
         ),
         seed: int = typer.Option(0, "--seed", help="Seed for scenes, particles and noise."),
     ) -> None:

@@ -102,7 +102,7 @@ def _render_table(records: list[dict], keys: list[str], title: str) -> Table:
     with_notes = any(notes)  # no empty 30-character column when no row has a note
     if with_notes:
         table.add_column("notes", overflow="fold", min_width=30)
-    for r, note in zip(records, notes):
+    for r, note in zip(records, notes, strict=True):
         table.add_row(escape(r["image"]), *[_fmt(r[k]) for k in keys], *([escape(note)] if with_notes else []))
     table.add_section()
     for label, cells in _summary(records, keys):

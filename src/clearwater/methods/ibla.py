@@ -109,8 +109,8 @@ def background_light(x: np.ndarray, gray: np.ndarray, blur: np.ndarray) -> np.nd
     cands = [flat[idx].astype(np.float64).mean(axis=0)]
     min_side = max(4, min(x.shape[:2]) // 16)
     for score, stat in ((gray, "var"), (blur, "mean")):
-        t, b, l, r = quadtree_region(score, statistic=stat, min_side=min_side)
-        cands.append(x[t:b, l:r].reshape(-1, 3).astype(np.float64).mean(axis=0))
+        top, bottom, left, right = quadtree_region(score, statistic=stat, min_side=min_side)
+        cands.append(x[top:bottom, left:right].reshape(-1, 3).astype(np.float64).mean(axis=0))
     c = np.array(cands)
     alpha = sigmoid(float(np.mean(gray > 0.5)), 0.2)
     return np.maximum(alpha * c.max(axis=0) + (1.0 - alpha) * c.min(axis=0), MIN_LIGHT)

@@ -26,8 +26,8 @@ from .registry import Method, Param
 SQRT3 = np.sqrt(3.0)
 
 
-def _luminance(l: np.ndarray) -> np.ndarray:
-    return np.power(l.dtype.type(10.0), l * l.dtype.type(1.0 / SQRT3))
+def _luminance(lum: np.ndarray) -> np.ndarray:
+    return np.power(lum.dtype.type(10.0), lum * lum.dtype.type(1.0 / SQRT3))
 
 
 def lab_gray_world_stats(x: np.ndarray, *, clip: float) -> dict[str, np.ndarray]:

@@ -130,7 +130,7 @@ def pyramid_fusion(inputs: Sequence[np.ndarray], weights: Sequence[np.ndarray], 
         )
     first = _float(inputs[0], "inputs[0]")
     fused: list[np.ndarray] | None = None
-    for k, (img, w) in enumerate(zip(inputs, weights)):
+    for k, (img, w) in enumerate(zip(inputs, weights, strict=True)):
         a = _float(img, f"inputs[{k}]")
         wk = _float(w, f"weights[{k}]")
         if a.shape != first.shape:
@@ -139,6 +139,6 @@ def pyramid_fusion(inputs: Sequence[np.ndarray], weights: Sequence[np.ndarray], 
             raise ValueError(f"weights[{k}] must have shape {a.shape[:2]}, got {wk.shape}")
         lap = laplacian_pyramid(a, levels=levels)
         gw = gaussian_pyramid(wk.astype(a.dtype, copy=False), levels=levels)
-        terms = [lv * (g[..., None] if lv.ndim == 3 else g) for lv, g in zip(lap, gw)]
-        fused = terms if fused is None else [f + t for f, t in zip(fused, terms)]
+        terms = [lv * (g[..., None] if lv.ndim == 3 else g) for lv, g in zip(lap, gw, strict=True)]
+        fused = terms if fused is None else [f + t for f, t in zip(fused, terms, strict=True)]
     return collapse_pyramid(fused)

@@ -46,8 +46,8 @@ def quadtree_region(score_map: np.ndarray, *, statistic: str = "mean", min_side:
         mr, mc = (top + bottom) // 2, (left + right) // 2
         quads = [(top, mr, left, mc), (top, mr, mc, right), (mr, bottom, left, mc), (mr, bottom, mc, right)]
         scores = []
-        for t, b, l, r in quads:
-            block = a[t:b, l:r]
+        for t, b, c0, c1 in quads:
+            block = a[t:b, c0:c1]
             scores.append(float(block.mean() if statistic == "mean" else block.var()))
         top, bottom, left, right = quads[int(np.argmin(scores))]
     return top, bottom, left, right

@@ -370,7 +370,7 @@ class LiveEnhancer:
             proc = list(self._processing)
             fps_in = self._in_rate.value(now)
             fps_out = self._out_rate.value(now)
-        waits = [a - b for a, b in zip(lat, proc)]
+        waits = [a - b for a, b in zip(lat, proc, strict=True)]
         med = lambda xs: round(statistics.median(xs) * 1e3, 2) if xs else None  # noqa: E731
         return {
             "source": self.source,

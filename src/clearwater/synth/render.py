@@ -268,7 +268,7 @@ def _add_particles(radiance, depth, rays, lamps, c, density, rng, fov_deg):
     vs = rng.uniform(0, h, count)
     fracs = rng.uniform(0.05, 0.95, count)
     out = radiance.copy()
-    for u, v, frac in zip(us, vs, fracs):
+    for u, v, frac in zip(us, vs, fracs, strict=True):
         iu, iv = min(int(u), w - 1), min(int(v), h - 1)
         s = max(0.1, frac * min(float(depth[iv, iu]), 4.0))
         q = rays[iv, iu] * s

@@ -114,10 +114,10 @@ def _build_table() -> dict[str, WaterType]:
         coastal = key.endswith("C")
         cls = "coastal" if coastal else "ocean"
         name = f"coastal-{key}" if coastal else f"ocean-{key}"
-        c = _band_mean(dict(zip(JERLOV_WAVELENGTHS_NM, values)))
+        c = _band_mean(dict(zip(JERLOV_WAVELENGTHS_NM, values, strict=True)))
         desc = f"Jerlov {'coastal' if coastal else 'ocean'} type {key}"
         table[name] = WaterType(name, c, _scattering(c, cls), desc, jerlov_src, cls)
-    clear = dict(zip(JERLOV_WAVELENGTHS_NM, JERLOV_KD["I"]))
+    clear = dict(zip(JERLOV_WAVELENGTHS_NM, JERLOV_KD["I"], strict=True))
     for name, (ag440, slope, cp550) in MINE_CONSTITUENTS.items():
         spectrum = {
             w: clear[w] + ag440 * np.exp(-slope * (w - 440.0)) + cp550 * (550.0 / w) for w in JERLOV_WAVELENGTHS_NM

@@ -134,7 +134,7 @@ def _process(frame: np.ndarray, **p: Any) -> np.ndarray:
         for j in (k, 1 - k):
             y0, y1 = rows[j]
             while (c := next(chunks[j])) < n:
-                if not wait(lambda: coefs[j] is not None):
+                if not wait(lambda j=j: coefs[j] is not None):
                     return
                 d.final_rows(coefs[j], y0 + (y1 - y0) * c // n, y0 + (y1 - y0) * (c + 1) // n)
 
