@@ -42,7 +42,8 @@ def main() -> None:
             ours_w = _median_ms(lambda path=path: write_image(path, img), 5)
             cv_w = _median_ms(lambda suffix=suffix: cv2.imencode(suffix, img), 5)
             print(
-                f"  {suffix:5s} read {ours_r:7.1f} (opencv {cv_r:7.1f})   write {ours_w:7.1f} (opencv encode {cv_w:7.1f})"
+                f"  {suffix:5s} read {ours_r:7.1f} (opencv {cv_r:7.1f})   write {ours_w:7.1f} (opencv encode "
+                f"{cv_w:7.1f})"
             )
     print("synthetic water, render_underwater, median of 3 (ms)")
     for size in ((640, 480), (1280, 720)):

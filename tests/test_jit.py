@@ -149,7 +149,10 @@ def test_a_numba_cache_dir_set_by_the_user_is_kept(read_only_install, tmp_path):
 def test_a_writable_package_keeps_numba_s_own_cache_beside_the_sources(tmp_path):
     site = tmp_path / "site"
     shutil.copytree(PACKAGE, site / "clearwater", ignore=shutil.ignore_patterns("__pycache__"))
-    code = "import clearwater, numba; from clearwater import _jit; print(repr(numba.config.CACHE_DIR), _jit.configure_cache())"
+    code = (
+        "import clearwater, numba; from clearwater import _jit; "
+        "print(repr(numba.config.CACHE_DIR), _jit.configure_cache())"
+    )
     proc = subprocess.run(
         [sys.executable, "-c", code],
         capture_output=True,

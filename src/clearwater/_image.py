@@ -32,8 +32,9 @@ def check_image(image: np.ndarray, *, name: str = "image", allow_gray: bool = Tr
     TypeError
         If ``image`` is not a numpy array.
     ValueError
-        If the dtype is not uint8, float32 or float64, the shape is not ``(H, W, 3)`` (or ``(H, W)`` where allowed), a side is 0,
-        or a float image holds NaN or values outside 0..1.
+        If the dtype is not uint8, float32 or float64, the shape is not ``(H, W, 3)``
+        (or ``(H, W)`` where allowed), a side is 0, or a float image holds NaN or values
+        outside 0..1.
     """
     if not isinstance(image, np.ndarray):
         raise TypeError(f"{name} must be a numpy array, got {type(image).__name__}")

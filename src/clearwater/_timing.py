@@ -92,8 +92,9 @@ def time_method(
     The path of one image, :meth:`~clearwater.methods.registry.Method.run` (what
     :func:`clearwater.enhance` does); with ``stream``, ``estimate`` then ``render``, what
     a stream does per frame (without its smoothing). Also the median process CPU time
-    per frame (all threads summed): on a shared, busy machine it is the steadier figure. The first ``warmup`` frames (numba
-    compilation or cache load, OpenCV buffers) are not counted.
+    per frame (all threads summed): on a shared, busy machine it is the steadier figure.
+    The first ``warmup`` frames (numba compilation or cache load, OpenCV buffers) are not
+    counted.
     """
     if frames < 1 or warmup < 0:
         raise ValueError(f"frames must be >= 1 and warmup >= 0, got frames={frames}, warmup={warmup}")

@@ -144,7 +144,8 @@ def test_report_loads_in_headless_chromium_with_every_image_and_no_console_error
             page.goto((out / "report.html").as_uri())
             page.wait_for_load_state("load")
             images = page.evaluate(
-                "Array.from(document.images).filter(i => i.getAttribute('src')).map(i => [i.getAttribute('src'), i.complete && i.naturalWidth > 0])"
+                "Array.from(document.images).filter(i => i.getAttribute('src')).map(i => [i.getAttribute('src'), "
+                "i.complete && i.naturalWidth > 0])"
             )
             assert len(images) >= 3 * 4  # 3 images x (input, 2 methods, reference)
             broken = [src for src, ok in images if not ok]

@@ -23,7 +23,8 @@ def test_ros1_entry_point_without_rospy_exits_2_with_install_hint():
 def test_core_bag_and_node_logic_import_no_ros():
     code = (
         "import sys, clearwater, clearwater.io.bag, clearwater.ros.node_logic, clearwater.ros.ros1_node\n"
-        "bad = sorted(m for m in sys.modules if m.split('.')[0] in {'rospy', 'rclpy', 'genpy', 'rosgraph', 'sensor_msgs'})\n"
+        "bad = sorted(m for m in sys.modules if m.split('.')[0] in {'rospy', 'rclpy', 'genpy', 'rosgraph', "
+        "'sensor_msgs'})\n"
         "print(bad)\n"
     )
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)

@@ -51,7 +51,8 @@ def _cell(value, digits=4) -> str:
 def _summary_table(ds: str, by: dict, methods: list[str]) -> str:
     present = [m for m in _TABLE_METRICS if any(m in by.get((ds, meth), {}) for meth in methods)]
     head = "".join(
-        f'<th data-better="{"high" if HIGHER_IS_BETTER.get(m, True) else "low"}" title="{"higher" if HIGHER_IS_BETTER.get(m, True) else "lower"} is better">{escape(_LABELS.get(m, m))}</th>'
+        f'<th data-better="{"high" if HIGHER_IS_BETTER.get(m, True) else "low"}" '
+        f'title="{"higher" if HIGHER_IS_BETTER.get(m, True) else "lower"} is better">{escape(_LABELS.get(m, m))}</th>'
         for m in present
     )
     rows = []
@@ -63,7 +64,10 @@ def _summary_table(ds: str, by: dict, methods: list[str]) -> str:
         label = "input (raw)" if meth == INPUT else meth
         cells = "".join(_cell(stats[m]["mean"] if m in stats else None) for m in present)
         rows.append(f"<tr{cls}><td>{escape(label)}</td>{cells}</tr>")
-    return f'<div class="tablewrap"><table class="sortable"><thead><tr><th>method</th>{head}</tr></thead><tbody>{"".join(rows)}</tbody></table></div>'
+    return (
+        '<div class="tablewrap"><table '
+        f'class="sortable"><thead><tr><th>method</th>{head}</tr></thead><tbody>{"".join(rows)}</tbody></table></div>'
+    )
 
 
 def _caption(rec: dict) -> str:
@@ -100,17 +104,22 @@ def _grid(ds: str, records: dict, images: list[str], methods: list[str], outdir:
             inp = records.get((ds, im, INPUT), {})
             rf = inp.get("reference_files")
             cells.append(
-                f'<td><img src="{escape(_rel(rf["thumb"], outdir))}" data-view="{escape(_rel(rf["view"], outdir))}" data-caption="reference - {escape(im)}" alt="reference {escape(im)}"></td>'
+                f'<td><img src="{escape(_rel(rf["thumb"], outdir))}" data-view="{escape(_rel(rf["view"], outdir))}" '
+                f'data-caption="reference - {escape(im)}" alt="reference {escape(im)}"></td>'
                 if rf
                 else "<td>-</td>"
             )
         rows.append("<tr>" + "".join(cells) + "</tr>")
     more = (
-        f'<p class="muted">Showing {min(len(images), GRID_LIMIT)} of {len(images)} images; the tables use all of them.</p>'
+        f'<p class="muted">Showing {min(len(images), GRID_LIMIT)} of {len(images)} images; the tables use all of '
+        "them.</p>"
         if len(images) > GRID_LIMIT
         else ""
     )
-    return f'<div class="grid"><table><thead><tr><th></th>{head}</tr></thead><tbody>{"".join(rows)}</tbody></table></div>{more}'
+    return (
+        "<div "
+        f'class="grid"><table><thead><tr><th></th>{head}</tr></thead><tbody>{"".join(rows)}</tbody></table></div>{more}'
+    )
 
 
 def _histograms(ds: str, records: dict, image: str, methods: list[str]) -> str:
@@ -163,9 +172,11 @@ def write_report(
             kind = "frames sampled from a video: feature inliers are counted between consecutive frames"
         sections.append(
             f'<section id="{anchor}"><h2>{escape(ds.name)}</h2>'
-            f'<p class="muted">{len(images)} images, layout <b>{escape(ds.layout)}</b>, {kind}. Click a column to sort; the best value of each column is marked green (the raw input row is not ranked).</p>'
+            f'<p class="muted">{len(images)} images, layout <b>{escape(ds.layout)}</b>, {kind}. Click a column to '
+            "sort; the best value of each column is marked green (the raw input row is not ranked).</p>"
             f"{_summary_table(ds.name, by, methods)}"
-            f"<h3>Quality against speed</h3>{scatter_svg(points, x_label='ms per megapixel (log scale)', y_label=f'mean {ykey.upper()}')}"
+            "<h3>Quality against "
+            f"speed</h3>{scatter_svg(points, x_label='ms per megapixel (log scale)', y_label=f'mean {ykey.upper()}')}"
             f"<h3>Images</h3>{_grid(ds.name, recs, images, methods, outdir)}"
             f"{_histograms(ds.name, recs, images[0], methods) if images else ''}"
             "</section>"
@@ -183,8 +194,11 @@ def write_report(
 <title>clearwater benchmark report</title><link rel="stylesheet" href="assets/report.css"></head>
 <body><header><h1>clearwater benchmark</h1>
 <p>{len(datasets)} dataset(s), {len(methods_seen)} method(s), made {_dt.datetime.now().strftime("%Y-%m-%d %H:%M")}.</p>
-<p>Metric variants: UIQM <code>{escape(settings.uiqm_variant)}</code>, UCIQE <code>{escape(settings.uciqe_variant)}</code>; PSNR on RGB 0..255; SSIM scikit-image (RGB, data range 255); CIEDE2000 mean over pixels (CIE Lab, D65); resize before scoring: {escape(resize)}.
-Feature inliers: ORB/SIFT matches surviving a RANSAC homography between each image and a fixed synthetic second view, each enhanced separately. Time: one warm run per image.</p>
+<p>Metric variants: UIQM <code>{escape(settings.uiqm_variant)}</code>,
+UCIQE <code>{escape(settings.uciqe_variant)}</code>; PSNR on RGB 0..255; SSIM scikit-image (RGB, data range 255);
+CIEDE2000 mean over pixels (CIE Lab, D65); resize before scoring: {escape(resize)}.
+Feature inliers: ORB/SIFT matches surviving a RANSAC homography between each image and a fixed synthetic
+second view, each enhanced separately. Time: one warm run per image.</p>
 <nav>{"".join(nav)}</nav></header>
 <main>
 <section><h2>Methods</h2><div class="chips">{"".join(f"<span>{escape(m)}</span>" for m in methods_seen)}</div></section>

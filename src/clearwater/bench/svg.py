@@ -15,7 +15,8 @@ def histogram_svg(hist: list[list[float]], *, width: int = 180, height: int = 70
     peak = max((max(ch) for ch in hist), default=0.0) or 1.0
     bins = len(hist[0]) if hist else 1
     parts = [
-        f'<svg class="hist" viewBox="0 0 {width} {height}" width="{width}" height="{height}" role="img" aria-label="{escape(title)} RGB histogram">'
+        f'<svg class="hist" viewBox="0 0 {width} {height}" width="{width}" height="{height}" role="img" '
+        f'aria-label="{escape(title)} RGB histogram">'
     ]
     parts.append(f'<rect x="0" y="0" width="{width}" height="{height}" fill="#fafafa" stroke="#ddd"/>')
     top = 16 if title else 4  # a band for the title, so a tall first bin never hides it
@@ -112,7 +113,8 @@ def scatter_svg(
         return height - mb - (v - y0) / (y1 - y0) * (height - mt - mb)
 
     out = [
-        f'<svg class="scatter" viewBox="0 0 {width} {height}" width="{width}" height="{height}" role="img" aria-label="{escape(y_label)} against {escape(x_label)}">'
+        f'<svg class="scatter" viewBox="0 0 {width} {height}" width="{width}" height="{height}" role="img" '
+        f'aria-label="{escape(y_label)} against {escape(x_label)}">'
     ]
     out.append(
         f'<rect x="{ml}" y="{mt}" width="{width - ml - mr}" height="{height - mt - mb}" fill="#fcfcfc" stroke="#ccc"/>'
@@ -123,7 +125,8 @@ def scatter_svg(
                 px = ml + (t - x0) / (x1 - x0) * (width - ml - mr)
                 out.append(f'<line x1="{px:.1f}" y1="{mt}" x2="{px:.1f}" y2="{height - mb}" stroke="#eee"/>')
                 out.append(
-                    f'<text x="{px:.1f}" y="{height - mb + 14}" font-size="10" text-anchor="middle" fill="#555">{10**t:.4g}</text>'
+                    f'<text x="{px:.1f}" y="{height - mb + 14}" font-size="10" text-anchor="middle" '
+                    f'fill="#555">{10**t:.4g}</text>'
                 )
     for k in range(5):
         v = y0 + (y1 - y0) * k / 4
@@ -131,22 +134,26 @@ def scatter_svg(
         out.append(f'<line x1="{ml}" y1="{py:.1f}" x2="{width - mr}" y2="{py:.1f}" stroke="#eee"/>')
         out.append(f'<text x="{ml - 6}" y="{py + 3:.1f}" font-size="10" text-anchor="end" fill="#555">{v:.3g}</text>')
     out.append(
-        f'<text x="{(ml + width - mr) / 2}" y="{height - 8}" font-size="11" text-anchor="middle" fill="#333">{escape(x_label)}</text>'
+        f'<text x="{(ml + width - mr) / 2}" y="{height - 8}" font-size="11" text-anchor="middle" '
+        f'fill="#333">{escape(x_label)}</text>'
     )
     out.append(
-        f'<text x="14" y="{(mt + height - mb) / 2}" font-size="11" text-anchor="middle" fill="#333" transform="rotate(-90 14 {(mt + height - mb) / 2})">{escape(y_label)}</text>'
+        f'<text x="14" y="{(mt + height - mb) / 2}" font-size="11" text-anchor="middle" fill="#333" '
+        f'transform="rotate(-90 14 {(mt + height - mb) / 2})">{escape(y_label)}</text>'
     )
     placed: list[tuple[float, float, float, float]] = []
     for name, x, y in pts:
         px, py = sx(x), sy(y)
         out.append(
-            f'<g class="pt"><circle cx="{px:.1f}" cy="{py:.1f}" r="4" fill="#1565c0" fill-opacity="0.8"><title>{escape(name)}: {y:.4g} at {x:.3g}</title></circle>'
+            f'<g class="pt"><circle cx="{px:.1f}" cy="{py:.1f}" r="4" fill="#1565c0" '
+            f'fill-opacity="0.8"><title>{escape(name)}: {y:.4g} at {x:.3g}</title></circle>'
         )
         spot = _label_spot(name, px, py, placed, (0.0, 0.0, float(width), float(height - mb)))
         if spot is not None:  # a crowded point keeps its tooltip rather than a label over another
             tx, ty, anchor = spot
             out.append(
-                f'<text x="{tx:.1f}" y="{ty:.1f}" font-size="9.5" text-anchor="{anchor}" fill="#222">{escape(name)}</text>'
+                f'<text x="{tx:.1f}" y="{ty:.1f}" font-size="9.5" text-anchor="{anchor}" '
+                f'fill="#222">{escape(name)}</text>'
             )
         out.append("</g>")
     out.append("</svg>")

@@ -449,7 +449,8 @@ class VideoWriter:
             raise ValueError(f"frame must be RGB uint8 (H, W, 3), got {rgb.dtype} {rgb.shape}")
         if rgb.shape[:2] != (self._vstream.height, self._vstream.width):
             raise ValueError(
-                f"frame is {rgb.shape[1]}x{rgb.shape[0]}, the writer was opened for {self._vstream.width}x{self._vstream.height}"
+                f"frame is {rgb.shape[1]}x{rgb.shape[0]}, the writer was opened for "
+                f"{self._vstream.width}x{self._vstream.height}"
             )
         self._send(("video", np.ascontiguousarray(rgb), int(pts)))
         self.frames += 1

@@ -38,7 +38,8 @@ P_DCP = (
     Param(
         "grid",
         0,
-        "DCP grid factor s (0 = auto, H // 128 clipped to 1..8): A on the grid in both paths, the fast transmission too",
+        "DCP grid factor s (0 = auto, H // 128 clipped to 1..8): A on the grid in both paths, the fast transmission "
+        "too",
         int,
         0,
         16,

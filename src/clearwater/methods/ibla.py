@@ -167,7 +167,10 @@ def _reference(x: np.ndarray, **p: Any) -> np.ndarray:
 
 METHOD = Method(
     name="ibla",
-    summary="Restoration with depth from blurriness, red and max-intensity priors, per-channel attenuation (Peng and Cosman 2017).",
+    summary=(
+        "Restoration with depth from blurriness, red and max-intensity priors, per-channel attenuation (Peng and "
+        "Cosman 2017)."
+    ),
     citation=CITATION,
     params=PARAMS,
     render=_render,

@@ -116,7 +116,9 @@ def _reference(x: np.ndarray, **p: Any) -> np.ndarray:
 
 METHOD = Method(
     name="retinex-fu2014",
-    summary="Mean/std colour correction, then Retinex on L*: equalised illumination times reflectance (Fu et al. 2014).",
+    summary=(
+        "Mean/std colour correction, then Retinex on L*: equalised illumination times reflectance (Fu et al. 2014)."
+    ),
     citation=CITATION,
     params=PARAMS,
     render=_render,

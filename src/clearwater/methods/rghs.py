@@ -88,7 +88,9 @@ def _render(image: np.ndarray, stats: dict, *, cut: float, phi: float, max_gain:
 
 METHOD = Method(
     name="rghs",
-    summary="Relative global histogram stretching: G/B equalisation, per-channel stretch, CIELAB L stretch and a/b S-curve.",
+    summary=(
+        "Relative global histogram stretching: G/B equalisation, per-channel stretch, CIELAB L stretch and a/b S-curve."
+    ),
     citation="Huang, Wang, Song, Sequeira and Mavromatis, 'Shallow-water image enhancement using relative global "
     "histogram stretching based on adaptive parameter acquisition', MMM 2018",
     params=(

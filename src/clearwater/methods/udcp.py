@@ -108,7 +108,9 @@ def _reference(x: np.ndarray, **p: Any) -> np.ndarray:
 
 METHOD = Method(
     name="udcp",
-    summary="Underwater dark channel prior (green and blue only) with a guided-filter transmission (Drews et al. 2016).",
+    summary=(
+        "Underwater dark channel prior (green and blue only) with a guided-filter transmission (Drews et al. 2016)."
+    ),
     citation=CITATION,
     params=PARAMS,
     render=_render,

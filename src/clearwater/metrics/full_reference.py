@@ -102,7 +102,8 @@ def ssim(image: np.ndarray, reference: np.ndarray) -> float:
     img, ref = _pair(image, reference)
     if min(img.shape[:2]) < SSIM_PARAMETERS["win_size"]:
         raise ValueError(
-            f"ssim needs both sides >= {SSIM_PARAMETERS['win_size']} pixels (its window), got {img.shape[1]}x{img.shape[0]}"
+            f"ssim needs both sides >= {SSIM_PARAMETERS['win_size']} pixels (its window), got "
+            f"{img.shape[1]}x{img.shape[0]}"
         )
     from ._fr_kernels import ssim_uniform  # imported on use: keeps `clearwater` start-up fast
 

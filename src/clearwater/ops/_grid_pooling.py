@@ -130,10 +130,10 @@ def pool_plane(acc, w, s, out):  # pragma: no cover - compiled
 def _stats_3x3(r0, r1, r2, k1, k2, w, bmin_row, bmax_row, bsum_row):  # pragma: no cover - compiled
     """The per-channel minimum, maximum and sum of each 3 x 3 block from the block row's
     three interleaved rows (for :func:`pool_3x3`); a last block row of fewer rows
-    repeats ``r0`` with weight ``k1`` / ``k2`` 0 in the sums (the minimum and maximum are unchanged by a repeated row): the three rows
-    combined element by element (contiguous, vectorised; integer sums), then each
-    block's three columns. 4K, one thread: 16.2 ms by the per-column accumulators, 6.0
-    (the 2 px grid's 2x2 path: 3.2)."""
+    repeats ``r0`` with weight ``k1`` / ``k2`` 0 in the sums (the minimum and maximum are
+    unchanged by a repeated row): the three rows combined element by element (contiguous,
+    vectorised; integer sums), then each block's three columns. 4K, one thread: 16.2 ms by
+    the per-column accumulators, 6.0 (the 2 px grid's 2x2 path: 3.2)."""
     n3 = w * 3
     tmin = np.empty(n3, np.uint8)
     tmax = np.empty(n3, np.uint8)

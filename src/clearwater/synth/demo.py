@@ -119,16 +119,34 @@ def build_demo(
 _CSS = """
 :root { --ink:#1d2733; --muted:#5b6b7c; --line:#dde3ea; --bg:#f6f8fa; --card:#fff; --accent:#0b6e99; }
 * { box-sizing: border-box; }
-body { margin:0; font:15px/1.55 system-ui,-apple-system,"Segoe UI",Roboto,sans-serif; color:var(--ink); background:var(--bg); }
+body {
+  margin:0;
+  font:15px/1.55 system-ui,-apple-system,"Segoe UI",Roboto,sans-serif;
+  color:var(--ink);
+  background:var(--bg);
+}
 header { background:linear-gradient(120deg,#0b3d5c,#0b6e99 60%,#3a8f7a); color:#fff; padding:28px 40px 24px; }
 header h1 { margin:0 0 4px; font-size:26px; font-weight:650; letter-spacing:.2px; }
 header p { margin:0; opacity:.9; max-width:980px; }
 main { padding:24px 40px 48px; max-width:1500px; margin:0 auto; }
-section.card { background:var(--card); border:1px solid var(--line); border-radius:10px; padding:18px 22px; margin:0 0 22px; }
+section.card {
+  background:var(--card);
+  border:1px solid var(--line);
+  border-radius:10px;
+  padding:18px 22px;
+  margin:0 0 22px;
+}
 h2 { font-size:19px; margin:0 0 10px; }
 h3 { font-size:16px; margin:18px 0 8px; color:var(--accent); }
 .model { display:grid; grid-template-columns: minmax(0,1.25fr) minmax(0,1fr); gap:24px; }
-.eq { font-family:"STIX Two Math","Cambria Math",Georgia,serif; font-size:17px; background:var(--bg); border-radius:8px; padding:10px 14px; margin:8px 0; }
+.eq {
+  font-family:"STIX Two Math","Cambria Math",Georgia,serif;
+  font-size:17px;
+  background:var(--bg);
+  border-radius:8px;
+  padding:10px 14px;
+  margin:8px 0;
+}
 table.coef { border-collapse:collapse; font-size:13.5px; width:100%; }
 table.coef th, table.coef td { border-bottom:1px solid var(--line); padding:5px 8px; text-align:right; }
 table.coef th:first-child, table.coef td:first-child { text-align:left; }
@@ -139,12 +157,28 @@ figcaption { padding:6px 9px; font-size:13px; display:flex; justify-content:spac
 figcaption b { font-weight:600; }
 .psnr { font-variant-numeric: tabular-nums; color:var(--muted); }
 .best .psnr { color:#137a3a; font-weight:650; }
-.tag { display:inline-block; font-size:12px; padding:1px 8px; border-radius:999px; color:#fff; margin-left:6px; vertical-align:2px; }
+.tag {
+  display:inline-block;
+  font-size:12px;
+  padding:1px 8px;
+  border-radius:999px;
+  color:#fff;
+  margin-left:6px;
+  vertical-align:2px;
+}
 .tag.brown { background:#7a5a2b; } .tag.green { background:#3f7d4a; } .tag.blue { background:#1f5f99; }
 .note { color:var(--muted); font-size:13.5px; }
 .warn { background:#fff6e0; border:1px solid #f0d48a; border-radius:8px; padding:8px 12px; font-size:14px; }
 footer { color:var(--muted); font-size:13px; padding:0 40px 30px; max-width:1500px; margin:0 auto; }
-#zoom { position:fixed; inset:0; background:rgba(10,20,30,.88); display:none; align-items:center; justify-content:center; cursor:zoom-out; }
+#zoom {
+  position:fixed;
+  inset:0;
+  background:rgba(10,20,30,.88);
+  display:none;
+  align-items:center;
+  justify-content:center;
+  cursor:zoom-out;
+}
 #zoom img { max-width:94vw; max-height:92vh; border-radius:6px; box-shadow:0 8px 40px rgba(0,0,0,.5); }
 #zoom.on { display:flex; }
 """
@@ -157,7 +191,10 @@ window.addEventListener('load', () => {
   document.body.dataset.imagesBroken = broken;
 });
 const z = document.getElementById('zoom'), zi = z.querySelector('img');
-document.querySelectorAll('figure img').forEach(im => im.addEventListener('click', () => { zi.src = im.src; z.classList.add('on'); }));
+document.querySelectorAll('figure img').forEach(im => im.addEventListener('click', () => {
+  zi.src = im.src;
+  z.classList.add('on');
+}));
 z.addEventListener('click', () => z.classList.remove('on'));
 document.addEventListener('keydown', e => { if (e.key === 'Escape') z.classList.remove('on'); });
 """

@@ -94,7 +94,9 @@ __all__ = [
 METHODS = {
     "rajesh2019": Method(
         name="rajesh2019",
-        summary="Thesis pipeline: stretch -> unsharp mask -> dark channel prior -> von Kries in LMS -> optional balance.",
+        summary=(
+            "Thesis pipeline: stretch -> unsharp mask -> dark channel prior -> von Kries in LMS -> optional balance."
+        ),
         citation=CITATION,
         params=P_STRETCH + P_SHARPEN + P_DCP + P_WHITE + P_BALANCE,
         render=_render,
@@ -105,7 +107,9 @@ METHODS = {
     ),
     "rajesh2019-clahe": Method(
         name="rajesh2019-clahe",
-        summary="Thesis pipeline with CLAHE on L* of L*a*b* as the colour correction (stretch -> sharpen -> DCP -> CLAHE).",
+        summary=(
+            "Thesis pipeline with CLAHE on L* of L*a*b* as the colour correction (stretch -> sharpen -> DCP -> CLAHE)."
+        ),
         citation=CITATION
         + "; K. Zuiderveld, 'Contrast limited adaptive histogram equalization', Graphics Gems IV, 1994",
         params=P_STRETCH + P_SHARPEN + P_DCP + P_CLAHE,
@@ -116,7 +120,10 @@ METHODS = {
     ),
     "colour-correction": Method(
         name="colour-correction",
-        summary="The thesis' real-time step alone: von Kries adaptation in LMS from an estimated white (+ optional balance).",
+        summary=(
+            "The thesis' real-time step alone: von Kries adaptation in LMS from an estimated white (+ optional "
+            "balance)."
+        ),
         citation="V. Rajesh, MSc thesis, ISEP/LSA, 2019 (Eq. 6.2); J. von Kries 1902; G. Buchsbaum 1980",
         params=P_WHITE + P_BALANCE,
         render=_render_cc,
