@@ -6,6 +6,8 @@
 (4, 6, 3)
 """
 
+import importlib.metadata as _metadata
+
 from . import _threads  # noqa: F401  (first: sets numba's and OpenMP's environment before numba loads)
 
 # isort: split
@@ -35,4 +37,7 @@ __all__ = [
     "ImageReadError",
     "ImageWriteError",
 ]
-__version__ = "0.1.0"
+try:
+    __version__ = _metadata.version("clearwater")  # declared once, in pyproject.toml
+except _metadata.PackageNotFoundError:  # a source tree on sys.path that was never installed
+    __version__ = "0+unknown"
