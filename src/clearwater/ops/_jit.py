@@ -22,14 +22,26 @@ from .._threads import prefer_passive_omp_wait
 
 prefer_passive_omp_wait()
 
+from typing import Literal, TypedDict  # noqa: E402
+
 import numpy as np  # noqa: E402
 
 __all__ = ["JIT", "JIT_FAST", "LR", "LG", "LB"]
 
-JIT = dict(nogil=True, cache=True, error_model="numpy", fastmath=False)
+
+class JitOptions(TypedDict):
+    """The keyword options given to ``numba.njit``."""
+
+    nogil: bool
+    cache: bool
+    error_model: Literal["numpy", "python"]
+    fastmath: bool
+
+
+JIT: JitOptions = {"nogil": True, "cache": True, "error_model": "numpy", "fastmath": False}
 #: For the per-pixel passes: lets LLVM use minss/maxss (no NaN can occur in them: every
 #: input is a finite uint8 or a clamped float) instead of compare-and-branch clamps.
-JIT_FAST = dict(nogil=True, cache=True, error_model="numpy", fastmath=True)
+JIT_FAST: JitOptions = {"nogil": True, "cache": True, "error_model": "numpy", "fastmath": True}
 
 #: Luma weights (Rec. 601) of the gray guide, as float32 for the kernels.
 LR, LG, LB = np.float32(0.299), np.float32(0.587), np.float32(0.114)
