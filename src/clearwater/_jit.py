@@ -131,7 +131,7 @@ def _install_listener() -> None:
                 first = write is not None and label not in _announced
                 if first:
                     _announced.add(label)
-            if first:
+            if first and write is not None:
                 write(f"compiling {label} kernels (first run only; cached for the next run)...")
 
         def on_end(self, ev) -> None:

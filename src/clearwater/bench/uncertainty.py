@@ -21,6 +21,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ["Interval", "bootstrap_mean", "bootstrap_difference"]
 
@@ -37,7 +38,7 @@ class Interval:
     above_zero: float
 
 
-def _check(values: np.ndarray, name: str) -> np.ndarray:
+def _check(values: ArrayLike, name: str) -> np.ndarray:
     v = np.asarray(values, dtype=np.float64)
     if v.ndim != 1 or v.size == 0:
         raise ValueError(f"{name}: expected a non-empty 1-D sequence of scores, got shape {v.shape}")

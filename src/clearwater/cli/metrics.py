@@ -32,7 +32,7 @@ PROGRESS_FROM = 10
 FORMATS = ("table", "csv", "jsonl")
 
 
-def _natural_key(path: Path) -> list:
+def _natural_key(path: Path | str) -> list:
     """Sort ``2.png`` before ``10.png``."""
     return [int(t) if t.isdigit() else t.lower() for t in re.split(r"(\d+)", str(path))]
 

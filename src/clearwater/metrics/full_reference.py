@@ -17,6 +17,7 @@ ciede2000   mean CIEDE2000 over pixels, CIE Lab D65 / 2 degree          lower
 from __future__ import annotations
 
 import math
+from typing import TypedDict
 
 import numpy as np
 
@@ -26,10 +27,23 @@ __all__ = ["mse", "psnr", "ssim", "ciede2000", "SSIM_PARAMETERS", "DATA_RANGE"]
 
 #: The 8-bit data range every full-reference metric here works on.
 DATA_RANGE = 255.0
+
+
+# scikit-image's keyword names for structural_similarity
+class _SsimParameters(TypedDict):
+    channel_axis: int
+    data_range: float
+    gaussian_weights: bool
+    win_size: int
+    K1: float
+    K2: float
+    use_sample_covariance: bool
+
+
 #: The exact SSIM settings (scikit-image defaults made explicit: 7x7 uniform window,
 #: K1 = 0.01, K2 = 0.03, sample covariance; Wang et al. 2004 use an 11x11 Gaussian,
 #: which is ``gaussian_weights=True, sigma=1.5, use_sample_covariance=False``).
-SSIM_PARAMETERS: dict[str, object] = {
+SSIM_PARAMETERS: _SsimParameters = {
     "channel_axis": 2,
     "data_range": DATA_RANGE,
     "gaussian_weights": False,

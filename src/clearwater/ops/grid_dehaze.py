@@ -559,7 +559,7 @@ def pool_first_pass(
     dst = np.empty(src.shape, np.uint8) if sharpen else src
     _grid_pooling.sharpen_and_pool(
         src.reshape(-1),
-        (blur if sharpen else src).reshape(-1),
+        (blur if blur is not None else src).reshape(-1),
         dst.reshape(-1),
         h,
         w,

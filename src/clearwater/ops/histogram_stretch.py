@@ -66,8 +66,8 @@ def saturation_limits(
 def stretch_between(
     values: np.ndarray,
     *,
-    low: np.ndarray,
-    high: np.ndarray,
+    low: float | np.ndarray,
+    high: float | np.ndarray,
     out_low: float | np.ndarray = 0.0,
     out_high: float | np.ndarray = 1.0,
 ) -> np.ndarray:

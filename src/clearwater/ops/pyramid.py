@@ -141,4 +141,6 @@ def pyramid_fusion(inputs: Sequence[np.ndarray], weights: Sequence[np.ndarray], 
         gw = gaussian_pyramid(wk.astype(a.dtype, copy=False), levels=levels)
         terms = [lv * (g[..., None] if lv.ndim == 3 else g) for lv, g in zip(lap, gw, strict=True)]
         fused = terms if fused is None else [f + t for f, t in zip(fused, terms, strict=True)]
+    if fused is None:  # not reached: inputs was checked to be non-empty
+        raise ValueError("inputs must be non-empty")
     return collapse_pyramid(fused)

@@ -37,9 +37,9 @@ def resize(
     if size is not None and scale is not None:
         raise ValueError(f"give size or scale, not both (size={size!r}, scale={scale!r})")
     h, w = a.shape[:2]
-    if size is None and scale is None:
-        return a.copy()
     if size is None:
+        if scale is None:
+            return a.copy()
         if not (float(scale) > 0):
             raise ValueError(f"scale must be positive, got {scale!r}")
         size = (max(1, round(w * float(scale))), max(1, round(h * float(scale))))

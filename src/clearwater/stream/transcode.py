@@ -133,7 +133,8 @@ def enhance_video(
             )
             audio = "none" if reader.audio_stream is None else ("re-encoded" if writer.reencodes_audio else "copied")
             done = 0
-            first = last = None
+            first: float | None = None
+            last: float | None = None
             for item in reader:
                 if not isinstance(item, VideoFrame):
                     writer.write_audio(item)
@@ -152,5 +153,5 @@ def enhance_video(
                 writer.abort()
             raise
     seconds = time.perf_counter() - start
-    duration = (last - first) + 1.0 / float(info.fps) if done else 0.0
+    duration = (last - first) + 1.0 / float(info.fps) if first is not None and last is not None else 0.0
     return VideoResult(output, done, duration, seconds, meter.value, enhancer.scene_cuts, audio)

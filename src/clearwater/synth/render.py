@@ -93,7 +93,7 @@ def _aimed(position: tuple[float, float, float], target_z: float = 2.0) -> Lamp:
     p = np.array(position, dtype=np.float64)
     a = np.array([0.0, 0.0, target_z]) - p
     a /= np.linalg.norm(a)
-    return Lamp(tuple(p), tuple(a))  # type: ignore[arg-type]
+    return Lamp(tuple(p), tuple(a))
 
 
 #: Light set-ups: lamps above / beside the camera, aimed at a point 2 m ahead.
