@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import time
 from pathlib import Path
+from typing import TypedDict
 
 import typer
 from rich.console import Console
@@ -24,6 +25,18 @@ from ..synth.scenes import builtin_scenes, scene_distance_map
 from ..synth.water import WATER_TYPES
 from ._common import check_output_folder, parse_size
 from .enhance import _image_files, _is_within
+
+
+class _RenderSettings(TypedDict):
+    """The rendering options of one ``clearwater synth`` run, as ``render_underwater`` takes them."""
+
+    water: str
+    light: str
+    turbidity: float
+    particles: float
+    noise: float
+    seed: int
+
 
 console = Console(stderr=True, soft_wrap=True)
 
@@ -119,7 +132,14 @@ def register(app: typer.Typer) -> None:
             raise _fail(f"--light must be one of {'|'.join(LIGHTS)}, got {light!r}")
         if geometry not in DISTANCE_KINDS:
             raise _fail(f"--geometry must be one of {'|'.join(DISTANCE_KINDS)}, got {geometry!r}")
-        render_kw = dict(water=water, light=light, turbidity=turbidity, particles=particles, noise=noise, seed=seed)
+        render_kw: _RenderSettings = {
+            "water": water,
+            "light": light,
+            "turbidity": turbidity,
+            "particles": particles,
+            "noise": noise,
+            "seed": seed,
+        }
         try:  # validate every setting before any work
             render_underwater(builtin_scenes((16, 16))["colour-chart"], distance_map("wall", (16, 16)), **render_kw)
             distance_map(geometry, (16, 16), distance=distance, tilt_deg=tilt)
@@ -141,7 +161,7 @@ def register(app: typer.Typer) -> None:
             raise _fail(message) from None
 
         raw_dir, ref_dir = output / "raw", output / "reference"
-        items: list[tuple[str, object]] = []
+        items: list[tuple[str, Path | str]] = []
         if files:
             items = [(f.name, f) for f in files]
         else:

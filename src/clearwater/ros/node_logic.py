@@ -185,11 +185,16 @@ class EnhancerCore:
                 **method_values,
             )
             self._stream = stream
-        elif applied:
+        elif applied and self._stream is not None:  # not rebuilt: the stream exists
             self._stream.set_params(**method_values)
         self.values = values
         self.ignored = ignored
         return applied
+
+    def _built_stream(self) -> StreamEnhancer:
+        if self._stream is None:  # not reached: __init__ builds it
+            raise RuntimeError("the stream enhancer was not built")
+        return self._stream
 
     def update(self, changes: Mapping[str, Any]) -> dict[str, Any]:
         """Apply changed values between frames; return those that changed.
@@ -204,12 +209,12 @@ class EnhancerCore:
     def reset(self) -> None:
         """Forget the smoothed statistics (e.g. after a jump back in time)."""
         with self._lock:
-            self._stream.reset()
+            self._built_stream().reset()
 
     def enhance_rgb(self, rgb: np.ndarray, timestamp: float | None = None) -> np.ndarray:
         """Enhance one RGB uint8 frame through the stream layer."""
         with self._lock:
-            return self._stream.process(rgb, timestamp)
+            return self._built_stream().process(rgb, timestamp)
 
     def process_image(self, msg: Any, timestamp: float | None = None) -> tuple[EncodedImage, np.ndarray]:
         """Decode a ``sensor_msgs/Image``, enhance it, encode it in the input's encoding.
