@@ -40,7 +40,7 @@ import statistics
 import threading
 import time
 from collections import deque
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Generator, Mapping, Sequence
 from dataclasses import dataclass
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from importlib import resources
@@ -124,7 +124,7 @@ class LatestFrame:
         """
         with self._cond:
             consume = after is None
-            floor = self._taken if consume else after
+            floor = self._taken if after is None else after
             if not self._cond.wait_for(lambda: self._seq > floor or self._closed, timeout=timeout):
                 return None
             if self._seq <= floor:
@@ -144,7 +144,9 @@ def _is_camera(source: str) -> bool:
     return source.strip().isdigit()
 
 
-def open_source(source: str | int, *, loop: bool = True, stop: threading.Event | None = None) -> Iterator[np.ndarray]:
+def open_source(
+    source: str | int, *, loop: bool = True, stop: threading.Event | None = None
+) -> Generator[np.ndarray, None, None]:
     """Yield RGB uint8 frames from a camera index, a video file or a stream URL.
 
     A video file is played at its own rate (frames are held back to their
@@ -177,7 +179,7 @@ def open_source(source: str | int, *, loop: bool = True, stop: threading.Event |
     return _av_frames(container, text, paced=is_file, loop=loop and is_file, stop=stop)
 
 
-def _camera_frames(cap, stop: threading.Event) -> Iterator[np.ndarray]:
+def _camera_frames(cap, stop: threading.Event) -> Generator[np.ndarray, None, None]:
     try:
         while not stop.is_set():
             ok, bgr = cap.read()
@@ -188,7 +190,9 @@ def _camera_frames(cap, stop: threading.Event) -> Iterator[np.ndarray]:
         cap.release()
 
 
-def _av_frames(container, text: str, *, paced: bool, loop: bool, stop: threading.Event) -> Iterator[np.ndarray]:
+def _av_frames(
+    container, text: str, *, paced: bool, loop: bool, stop: threading.Event
+) -> Generator[np.ndarray, None, None]:
     import av
 
     try:
