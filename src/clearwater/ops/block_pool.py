@@ -14,6 +14,9 @@ mean-pooling the dark channel put the fast path about 16 dB further from the ref
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
 import numpy as np
 
 from .._checks import one_of, positive_int
@@ -62,6 +65,7 @@ def block_pool(image: np.ndarray, *, factor: int, reduce: str = "mean") -> np.nd
     padded = np.full((gh * s, gw * s, c), np.nan)
     padded[:h, :w] = x
     blocks = padded.reshape(gh, s, gw, s, c)
-    fn = {"min": np.nanmin, "max": np.nanmax, "mean": np.nanmean}[reduce]
+    reducers: dict[str, Callable[..., Any]] = {"min": np.nanmin, "max": np.nanmax, "mean": np.nanmean}
+    fn = reducers[reduce]
     out = fn(blocks, axis=(1, 3))
     return out[..., 0] if squeeze else out
