@@ -222,6 +222,8 @@ def test_writer_validates_codec_crf_and_frames(tmp_path):
         VideoWriter(tmp_path / "a.mp4", codec="nope264", **common)
     with pytest.raises(VideoError, match="has no crf"):
         VideoWriter(tmp_path / "a.mp4", codec="mpeg4", crf=10, **common)
+    with pytest.raises(VideoError, match="'aac': not a video encoder"):
+        VideoWriter(tmp_path / "a.mp4", codec="aac", **common)
     with pytest.raises(VideoError, match="out of range"):
         VideoWriter(tmp_path / "a.mp4", crf=99, **common)
     with pytest.raises(VideoError, match="not an x264/x265 preset"):

@@ -288,9 +288,11 @@ class VideoWriter:
         if self.path.is_dir():
             raise VideoError(f"{self.path}: is a folder")
         try:
-            av.codec.Codec(codec, "w")
+            encoder = av.codec.Codec(codec, "w")
         except (av.FFmpegError, ValueError):
             raise VideoError(f"codec {codec!r}: no such encoder in this FFmpeg build") from None
+        if encoder.type != "video":
+            raise VideoError(f"codec {codec!r}: not a video encoder (it encodes {encoder.type})")
         options: dict[str, str] = {}
         if codec in _CRF_DEFAULT:
             value = _CRF_DEFAULT[codec] if crf is None else int(crf)
