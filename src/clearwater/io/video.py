@@ -21,10 +21,13 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import cv2
 import numpy as np
+
+if TYPE_CHECKING:  # PyAV is imported on use (start-up time)
+    import av
 
 __all__ = ["VideoError", "VideoInfo", "VideoFrame", "VideoReader", "VideoWriter", "probe", "DEFAULT_CODEC"]
 
@@ -321,6 +324,8 @@ class VideoWriter:
             os.close(fd)
             self._container = av.open(str(self._tmp), "w", format=self._guess_format(av))
             vs = self._container.add_stream(codec, rate=fps)
+            if not isinstance(vs, av.VideoStream):  # not reached: the codec was checked above
+                raise VideoError(f"codec {codec!r}: not a video encoder")
             vs.width = int(width)
             vs.height = int(height)
             formats = [f.name for f in (av.codec.Codec(codec, "w").video_formats or [])]
@@ -331,8 +336,8 @@ class VideoWriter:
             vs.thread_type = "AUTO"
             self._vstream = vs
             self._time_base = time_base
-            self._astream = None
-            self._adecoder = None
+            self._astream: av.AudioStream | None = None
+            self._adecoder: av.AudioCodecContext | None = None
             if audio_template is not None:
                 self._add_audio(av, audio_template)
             self.frames = 0
@@ -363,21 +368,33 @@ class VideoWriter:
             raise VideoError(f"{self.path}: unknown container {suffix!r} (try .mp4, .mkv, .mov, .webm)") from None
         return name
 
+    @staticmethod
+    def _audio_stream(stream: Any) -> av.AudioStream:
+        import av
+
+        if not isinstance(stream, av.AudioStream):  # not reached: made from an audio codec
+            raise VideoError(f"expected an audio stream, got {type(stream).__name__}")
+        return stream
+
     def _add_audio(self, av, template) -> None:
         kind = _container_kind(self._container.format.name)
         allowed = _AUDIO_REMUX.get(kind, set())
         name = template.codec_context.name
         if allowed is None or name in allowed:
-            self._astream = self._container.add_stream_from_template(template)
+            self._astream = self._audio_stream(self._container.add_stream_from_template(template))
             return
         encoder = _AUDIO_REENCODE.get(kind, "aac")
         rate = template.codec_context.sample_rate
         rates = sorted(av.codec.Codec(encoder, "w").audio_rates or [])
         if rates and rate not in rates:  # e.g. Opus takes 8, 12, 16, 24 or 48 kHz
             rate = next((r for r in rates if r >= rate), rates[-1])
-        self._astream = self._container.add_stream(encoder, rate=rate)
-        self._astream.layout = template.codec_context.layout
-        self._adecoder = av.codec.CodecContext.create(template.codec_context.name, "r")
+        astream = self._audio_stream(self._container.add_stream(encoder, rate=rate))
+        astream.layout = template.codec_context.layout
+        self._astream = astream
+        adecoder = av.codec.CodecContext.create(template.codec_context.name, "r")
+        if not isinstance(adecoder, av.AudioCodecContext):
+            raise VideoError(f"{template.codec_context.name!r}: not an audio decoder")
+        self._adecoder = adecoder
         if template.codec_context.extradata:
             self._adecoder.extradata = template.codec_context.extradata
         self._adecoder.sample_rate = template.codec_context.sample_rate
@@ -411,7 +428,7 @@ class VideoWriter:
                     frame.pts = pts
                     frame.time_base = self._time_base
                     self._container.mux(self._vstream.encode(frame))
-                elif self._adecoder is None:
+                elif self._adecoder is None or self._astream is None:  # remuxed (a decoder comes with a stream)
                     payload.stream = self._astream
                     self._container.mux(payload)
                 else:
@@ -419,7 +436,7 @@ class VideoWriter:
                         aframe.pts = None
                         self._container.mux(self._astream.encode(aframe))
             self._container.mux(self._vstream.encode(None))
-            if self._adecoder is not None:
+            if self._adecoder is not None and self._astream is not None:
                 self._container.mux(self._astream.encode(None))
         except BaseException as exc:  # reported to the caller's thread
             self._error = exc
@@ -478,6 +495,8 @@ class VideoWriter:
         except BaseException:
             self._discard()
             raise
+        if self._tmp is None:  # not reached: __init__ made it
+            raise VideoError(f"{self.path}: the writer has no temporary file")
         os.replace(self._tmp, self.path)
         return self.path
 
