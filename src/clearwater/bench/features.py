@@ -42,7 +42,7 @@ def detectors_available() -> tuple[str, ...]:
 
 def _detector(name: str, max_features: int):
     if name == "orb":
-        return cv2.ORB_create(nfeatures=max_features), cv2.NORM_HAMMING
+        return cv2.ORB.create(nfeatures=max_features), cv2.NORM_HAMMING
     if name == "sift":
         if not hasattr(cv2, "SIFT_create"):
             raise ValueError("detector 'sift': this OpenCV build has no SIFT")
@@ -72,8 +72,8 @@ def count_homography_inliers(
     good = [m for m, n in (p for p in pairs if len(p) == 2) if m.distance < _RATIO * n.distance]
     if len(good) < 4:
         return 0
-    src = np.float32([ka[m.queryIdx].pt for m in good]).reshape(-1, 1, 2)
-    dst = np.float32([kb[m.trainIdx].pt for m in good]).reshape(-1, 1, 2)
+    src = np.array([ka[m.queryIdx].pt for m in good], dtype=np.float32).reshape(-1, 1, 2)
+    dst = np.array([kb[m.trainIdx].pt for m in good], dtype=np.float32).reshape(-1, 1, 2)
     _, mask = cv2.findHomography(src, dst, cv2.RANSAC, _RANSAC_PX)
     return 0 if mask is None else int(mask.sum())
 

@@ -13,14 +13,14 @@ __all__ = ["RESAMPLE_FILTERS", "as_rgb_u8", "resize_rgb_u8"]
 #: Resampling filters for the optional resize before scoring. The Pillow ones are what
 #: Python protocols use (FUnIE-GAN resizes with ``Image.resize``, default BICUBIC, which
 #: antialiases when shrinking); ``matlab-bicubic`` is MATLAB's ``imresize`` default.
-RESAMPLE_FILTERS: dict[str, object] = {
+_PIL_FILTERS: dict[str, Image.Resampling] = {
     "bicubic": Image.Resampling.BICUBIC,
     "bilinear": Image.Resampling.BILINEAR,
     "lanczos": Image.Resampling.LANCZOS,
     "nearest": Image.Resampling.NEAREST,
     "box": Image.Resampling.BOX,
-    "matlab-bicubic": "matlab-bicubic",
 }
+RESAMPLE_FILTERS: dict[str, Image.Resampling | str] = {**_PIL_FILTERS, "matlab-bicubic": "matlab-bicubic"}
 
 
 def as_rgb_u8(image: np.ndarray, *, name: str = "image") -> np.ndarray:
@@ -54,4 +54,4 @@ def resize_rgb_u8(image: np.ndarray, *, size: tuple[int, int] | None = None, res
         out = np.clip(out, 0.0, 255.0)
         return np.floor(out + 0.5).astype(np.uint8)
     pil = Image.fromarray(np.ascontiguousarray(image))
-    return np.asarray(pil.resize((width, height), resample=RESAMPLE_FILTERS[resample]))
+    return np.asarray(pil.resize((width, height), resample=_PIL_FILTERS[resample]))
