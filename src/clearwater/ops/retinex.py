@@ -69,7 +69,7 @@ def gaussian_surround(channel: np.ndarray, *, sigma: float, exact: bool = False)
     """
     if not (np.isfinite(sigma) and sigma > 0):
         raise ValueError(f"sigma must be positive, got {sigma!r}")
-    x = np.asarray(channel, dtype=np.float64 if exact else np.float32)
+    x: np.ndarray = np.asarray(channel, dtype=np.float64 if exact else np.float32)
     if exact:
         return ndimage.gaussian_filter(x, sigma=sigma, mode="reflect", truncate=4.0)
     h, w = x.shape
@@ -92,16 +92,16 @@ def multi_scale_retinex(
     (one logarithm per channel instead of N + 1; the product of N surrounds of values
     in 1..256 stays far inside float32's range).
     """
-    x = np.asarray(image, dtype=np.float64 if exact else np.float32) + OFFSET
+    x: np.ndarray = np.asarray(image, dtype=np.float64 if exact else np.float32)
+    x = x + OFFSET
     chans = x[..., None] if x.ndim == 2 else x
     out = np.empty_like(chans)
     inv_n = chans.dtype.type(1.0 / len(sigmas))
     for c in range(chans.shape[2]):
         ch = np.ascontiguousarray(chans[:, :, c])
-        prod = None
-        for s in sigmas:
-            f = gaussian_surround(ch, sigma=s, exact=exact)
-            prod = f if prod is None else prod * f
+        prod = gaussian_surround(ch, sigma=sigmas[0], exact=exact)
+        for s in sigmas[1:]:
+            prod = prod * gaussian_surround(ch, sigma=s, exact=exact)
         out[:, :, c] = np.log(ch) - inv_n * np.log(prod)
     return out[:, :, 0] if x.ndim == 2 else out
 
@@ -110,7 +110,8 @@ def colour_restoration(
     image: np.ndarray, *, alpha: float = ALPHA_JOBSON1997, beta: float = BETA_JOBSON1997
 ) -> np.ndarray:
     """``C_i = beta [log(alpha I_i) - log sum_j I_j]`` of an RGB image in 0..255 (plus ``OFFSET``)."""
-    x = np.asarray(image, dtype=np.float64 if image.dtype == np.float64 else np.float32) + OFFSET
+    x: np.ndarray = np.asarray(image, dtype=np.float64 if image.dtype == np.float64 else np.float32)
+    x = x + OFFSET
     t = x.dtype.type
     total = x[..., 0] + x[..., 1] + x[..., 2]
     out = np.log(x * t(alpha))
