@@ -79,7 +79,7 @@ def saliency_from_lab(lab: np.ndarray, *, normalize: bool = True) -> np.ndarray:
         raise TypeError(f"lab must be float32/float64, got dtype {a.dtype}")
     a = np.ascontiguousarray(a)
     mean = np.array(cv2.mean(a)[:3], dtype=a.dtype)  # per-channel mean, accumulated in float64
-    blurred = cv2.sepFilter2D(a, -1, BINOMIAL_5, BINOMIAL_5, borderType=cv2.BORDER_REFLECT_101)
+    blurred: np.ndarray = cv2.sepFilter2D(a, -1, BINOMIAL_5, BINOMIAL_5, borderType=cv2.BORDER_REFLECT_101)
     blurred -= mean
     blurred *= blurred
     s = np.sqrt(blurred[..., 0] + blurred[..., 1] + blurred[..., 2])

@@ -186,6 +186,7 @@ def decode_image(msg: Any) -> DecodedImage:
             kind="wrong data size",
         )
     rows = buf.reshape(height, step)[:, :row]
+    samples: np.ndarray
     if layout.depth == 2:
         order = ">u2" if int(msg.is_bigendian) else "<u2"
         # native byte order from here on (OpenCV does not take big-endian arrays)
@@ -193,8 +194,10 @@ def decode_image(msg: Any) -> DecodedImage:
     else:
         samples = rows.reshape(height, width, layout.channels)
     alpha = None
-    if layout.order == "bayer":
-        mosaic = np.ascontiguousarray(samples[:, :, 0]).astype(np.uint16 if layout.depth == 2 else np.uint8, copy=False)
+    if layout.order == "bayer" and layout.bayer_code is not None:  # every Bayer layout has its code
+        mosaic: np.ndarray = np.ascontiguousarray(samples[:, :, 0]).astype(
+            np.uint16 if layout.depth == 2 else np.uint8, copy=False
+        )
         rgb = cv2.cvtColor(mosaic, layout.bayer_code)
         if layout.depth == 2:
             rgb = _reduce16(rgb)
