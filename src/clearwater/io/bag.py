@@ -158,13 +158,14 @@ def _typestore(kind: str):
 
 def _open_writer(kind: str, path: Path):
     if kind == "ros1":
-        from rosbags.rosbag1 import Writer
+        from rosbags.rosbag1 import Writer as Writer1
 
-        return Writer(path)
-    from rosbags.rosbag2 import StoragePlugin, Writer
+        return Writer1(path)
+    from rosbags.rosbag2 import StoragePlugin
+    from rosbags.rosbag2 import Writer as Writer2
 
     plugin = StoragePlugin.MCAP if kind == "ros2-mcap" else StoragePlugin.SQLITE3
-    return Writer(path, version=8, storage_plugin=plugin)
+    return Writer2(path, version=8, storage_plugin=plugin)
 
 
 def _copy_connection(writer: Any, kind: str, conn: Any, typestore: Any) -> Any:
