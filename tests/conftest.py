@@ -41,7 +41,8 @@ def _write_camera_bag(path: Path, kind: str, streams: dict) -> None:
     import cv2
     import numpy as np
     from rosbags.rosbag1 import Writer as Writer1
-    from rosbags.rosbag2 import StoragePlugin, Writer as Writer2
+    from rosbags.rosbag2 import StoragePlugin
+    from rosbags.rosbag2 import Writer as Writer2
     from rosbags.typesys import Stores, get_typestore
 
     ts = get_typestore(Stores.ROS1_NOETIC if kind == "ros1" else Stores.ROS2_HUMBLE)
@@ -70,8 +71,15 @@ def _write_camera_bag(path: Path, kind: str, streams: dict) -> None:
                 if msgtype.endswith("CompressedImage"):
                     msg = T[msgtype](header=hdr, format="png", data=cv2.imencode(".png", f[:, :, ::-1])[1].reshape(-1))
                 else:
-                    msg = T[msgtype](header=hdr, height=f.shape[0], width=f.shape[1], encoding="bgr8", is_bigendian=0,
-                                     step=f.shape[1] * 3, data=np.ascontiguousarray(f[:, :, ::-1]).reshape(-1))
+                    msg = T[msgtype](
+                        header=hdr,
+                        height=f.shape[0],
+                        width=f.shape[1],
+                        encoding="bgr8",
+                        is_bigendian=0,
+                        step=f.shape[1] * 3,
+                        data=np.ascontiguousarray(f[:, :, ::-1]).reshape(-1),
+                    )
                 writer.write(conn, t_ns + 7_000, ser(msg, msgtype))
                 if k == 0:
                     text = T["std_msgs/msg/String"](data=f"frame {i}")

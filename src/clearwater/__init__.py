@@ -6,16 +6,38 @@
 (4, 6, 3)
 """
 
+import importlib.metadata as _metadata
+
 from . import _threads  # noqa: F401  (first: sets numba's and OpenMP's environment before numba loads)
+
+# isort: split
 from . import _jit
 
 _jit.configure_cache()  # numba's cache folder, chosen before any kernel compiles
 
-from .api import DEFAULT_METHOD, enhance, methods
-from .io import ImageMeta, ImageReadError, ImageWriteError, read_image, read_image_with_meta, write_image
+# the cache folder is set before these modules import numba
+from .api import DEFAULT_METHOD, enhance, methods  # noqa: E402
+from .io import (  # noqa: E402
+    ImageMeta,
+    ImageReadError,
+    ImageWriteError,
+    read_image,
+    read_image_with_meta,
+    write_image,
+)
 
 __all__ = [
-    "enhance", "methods", "DEFAULT_METHOD",
-    "read_image", "read_image_with_meta", "write_image", "ImageMeta", "ImageReadError", "ImageWriteError",
+    "enhance",
+    "methods",
+    "DEFAULT_METHOD",
+    "read_image",
+    "read_image_with_meta",
+    "write_image",
+    "ImageMeta",
+    "ImageReadError",
+    "ImageWriteError",
 ]
-__version__ = "0.1.0"
+try:
+    __version__ = _metadata.version("clearwater")  # declared once, in pyproject.toml
+except _metadata.PackageNotFoundError:  # a source tree on sys.path that was never installed
+    __version__ = "0+unknown"

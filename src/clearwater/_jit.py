@@ -17,15 +17,23 @@ import sys
 import tempfile
 import threading
 import time
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Iterator, Sequence
 
 import numpy as np
 
-__all__ = ["user_cache_dir", "configure_cache", "cache_dir", "announce_compiles", "compile_count", "compiling",
-           "warmup",
-           "WarmupResult", "WARMUP_SIZES"]
+__all__ = [
+    "user_cache_dir",
+    "configure_cache",
+    "cache_dir",
+    "announce_compiles",
+    "compile_count",
+    "compiling",
+    "warmup",
+    "WarmupResult",
+    "WARMUP_SIZES",
+]
 
 _PACKAGE = Path(__file__).resolve().parent
 
@@ -123,7 +131,7 @@ def _install_listener() -> None:
                 first = write is not None and label not in _announced
                 if first:
                     _announced.add(label)
-            if first:
+            if first and write is not None:
                 write(f"compiling {label} kernels (first run only; cached for the next run)...")
 
         def on_end(self, ev) -> None:
@@ -138,8 +146,10 @@ def announce_compiles(write: Callable[[str], None] | None = None) -> None:
     turn this on; the library stays quiet unless asked."""
     global _write
     if write is None:
+
         def write(line: str) -> None:
             print(line, file=sys.stderr, flush=True)
+
     with _lock:
         _write = write
     _install_listener()
@@ -195,8 +205,12 @@ class WarmupResult:
     seconds: float
 
 
-def warmup(methods: Sequence[str], *, sizes: Sequence[tuple[int, int]] = WARMUP_SIZES,
-           progress: Callable[[str], None] | None = None) -> list[WarmupResult]:
+def warmup(
+    methods: Sequence[str],
+    *,
+    sizes: Sequence[tuple[int, int]] = WARMUP_SIZES,
+    progress: Callable[[str], None] | None = None,
+) -> list[WarmupResult]:
     """Compile (or load from the cache) the kernels of ``methods``: each runs once as
     :func:`clearwater.enhance` runs it and twice as a stream (video, live, ROS, bags)
     runs it, at each of ``sizes``. Unknown names raise ValueError before anything runs."""

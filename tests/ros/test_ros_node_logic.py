@@ -209,8 +209,10 @@ def test_frame_worker_handles_newest_skips_idle_and_survives_errors():
         assert _wait(lambda: worker.diag.malformed == 1)
         worker.offer("boom")
         assert _wait(lambda: worker.diag.malformed == 2)
-        assert warnings == ["clearwater: skipping a malformed frame (unsupported encoding): image encoding 'x' is not supported",
-                            "clearwater: skipping a frame that failed (RuntimeError): method failed"]
+        assert warnings == [
+            "clearwater: skipping a malformed frame (unsupported encoding): image encoding 'x' is not supported",
+            "clearwater: skipping a frame that failed (RuntimeError): method failed",
+        ]
         wanted[0] = False
         worker.offer(4)
         assert _wait(lambda: worker.diag.idle == 1)
@@ -245,6 +247,7 @@ def _image_or_compressed(core: EnhancerCore):
             core.process_compressed(msg, 0.0)
         else:
             core.process_image(msg, 0.0)
+
     return handle
 
 
@@ -267,13 +270,13 @@ def test_eight_kinds_of_fault_in_a_second_give_eight_lines_each_naming_its_kind(
         kinds = _malformed_messages()
         for n, msg in enumerate(kinds.values(), start=1):
             worker.offer(msg)
-            assert _wait(lambda: worker.diag.malformed == n)
+            assert _wait(lambda n=n: worker.diag.malformed == n)
         assert len(warnings) == 8
-        for kind, line in zip(kinds, warnings):
+        for kind, line in zip(kinds, warnings, strict=True):
             assert f"malformed frame ({kind})" in line and "suppressed" not in line
         for n in range(9, 14):  # five more of one kind: throttled
             worker.offer(kinds["short step"])
-            assert _wait(lambda: worker.diag.malformed == n)
+            assert _wait(lambda n=n: worker.diag.malformed == n)
         assert len(warnings) == 8
     finally:
         worker.stop()

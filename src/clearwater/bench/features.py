@@ -16,12 +16,19 @@ own, as a robot would enhance each frame. For video, consecutive frames are the 
 
 from __future__ import annotations
 
-from typing import Iterable
+from collections.abc import Iterable
 
 import cv2
 import numpy as np
 
-__all__ = ["DETECTORS", "detectors_available", "count_homography_inliers", "feature_matches", "synthetic_view", "consecutive_matches"]
+__all__ = [
+    "DETECTORS",
+    "detectors_available",
+    "count_homography_inliers",
+    "feature_matches",
+    "synthetic_view",
+    "consecutive_matches",
+]
 
 DETECTORS = ("orb", "sift")
 _RATIO = 0.8
@@ -35,7 +42,7 @@ def detectors_available() -> tuple[str, ...]:
 
 def _detector(name: str, max_features: int):
     if name == "orb":
-        return cv2.ORB_create(nfeatures=max_features), cv2.NORM_HAMMING
+        return cv2.ORB.create(nfeatures=max_features), cv2.NORM_HAMMING
     if name == "sift":
         if not hasattr(cv2, "SIFT_create"):
             raise ValueError("detector 'sift': this OpenCV build has no SIFT")
@@ -49,7 +56,9 @@ def _gray(image: np.ndarray) -> np.ndarray:
     return cv2.cvtColor(image, cv2.COLOR_RGB2GRAY)
 
 
-def count_homography_inliers(image_a: np.ndarray, image_b: np.ndarray, *, detector: str = "orb", max_features: int = 2000) -> int:
+def count_homography_inliers(
+    image_a: np.ndarray, image_b: np.ndarray, *, detector: str = "orb", max_features: int = 2000
+) -> int:
     """Number of ratio-test matches between two RGB uint8 images that are RANSAC homography inliers.
 
     Returns 0 when fewer than 4 matches survive the ratio test (no homography can be fitted).
@@ -63,8 +72,8 @@ def count_homography_inliers(image_a: np.ndarray, image_b: np.ndarray, *, detect
     good = [m for m, n in (p for p in pairs if len(p) == 2) if m.distance < _RATIO * n.distance]
     if len(good) < 4:
         return 0
-    src = np.float32([ka[m.queryIdx].pt for m in good]).reshape(-1, 1, 2)
-    dst = np.float32([kb[m.trainIdx].pt for m in good]).reshape(-1, 1, 2)
+    src = np.array([ka[m.queryIdx].pt for m in good], dtype=np.float32).reshape(-1, 1, 2)
+    dst = np.array([kb[m.trainIdx].pt for m in good], dtype=np.float32).reshape(-1, 1, 2)
     _, mask = cv2.findHomography(src, dst, cv2.RANSAC, _RANSAC_PX)
     return 0 if mask is None else int(mask.sum())
 
@@ -80,7 +89,9 @@ def synthetic_view(image: np.ndarray) -> np.ndarray:
     return cv2.warpPerspective(image, hom, (w, h), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REFLECT)
 
 
-def feature_matches(raw: np.ndarray, enhance, *, other: np.ndarray | None = None, detectors: Iterable[str] | None = None) -> dict[str, tuple[int, int]]:
+def feature_matches(
+    raw: np.ndarray, enhance, *, other: np.ndarray | None = None, detectors: Iterable[str] | None = None
+) -> dict[str, tuple[int, int]]:
     """Inliers between two views, raw against enhanced: ``{detector: (raw, enhanced)}``.
 
     ``other`` is the second raw view (the next video frame); by default the fixed

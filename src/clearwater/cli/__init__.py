@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import typer
 
-from . import bag, bench, demo, enhance, metrics, methods, speed, synth, train, video, warmup
+from . import bag, bench, demo, enhance, methods, metrics, speed, synth, train, video, warmup
 
 app = typer.Typer(
     name="clearwater",
@@ -17,7 +17,6 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
 )
-
 
 
 def _version(value: bool) -> None:
@@ -30,7 +29,9 @@ def _version(value: bool) -> None:
 
 @app.callback()
 def _root(
-    version: bool = typer.Option(False, "--version", callback=_version, is_eager=True, help="Print the version and exit."),
+    version: bool = typer.Option(
+        False, "--version", callback=_version, is_eager=True, help="Print the version and exit."
+    ),
 ) -> None:
     """Underwater robot image enhancement: enhance, measure, compare, stream."""
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import json
 import time
 from pathlib import Path
-from typing import Optional
+from typing import TypedDict
 
 import typer
 from rich.console import Console
@@ -25,6 +25,18 @@ from ..synth.scenes import builtin_scenes, scene_distance_map
 from ..synth.water import WATER_TYPES
 from ._common import check_output_folder, parse_size
 from .enhance import _image_files, _is_within
+
+
+class _RenderSettings(TypedDict):
+    """The rendering options of one ``clearwater synth`` run, as ``render_underwater`` takes them."""
+
+    water: str
+    light: str
+    turbidity: float
+    particles: float
+    noise: float
+    seed: int
+
 
 console = Console(stderr=True, soft_wrap=True)
 
@@ -68,8 +80,10 @@ def _clear_previous_run(output: Path, raw_dir: Path, ref_dir: Path, *, overwrite
     if not previous:
         return
     if not overwrite:
-        raise _fail(f"-o {output} already holds {len(previous)} file(s) in raw/ and reference/ from an earlier run; "
-                    "pass --overwrite to replace them, or choose another -o")
+        raise _fail(
+            f"-o {output} already holds {len(previous)} file(s) in raw/ and reference/ from an earlier run; "
+            "pass --overwrite to replace them, or choose another -o"
+        )
     try:
         listed = set(json.loads((output / "synth.json").read_text())["images"])
     except (OSError, ValueError, KeyError, TypeError):
@@ -77,8 +91,10 @@ def _clear_previous_run(output: Path, raw_dir: Path, ref_dir: Path, *, overwrite
     for p in previous:
         rel = p.relative_to(raw_dir if raw_dir in p.parents else ref_dir).as_posix()
         if rel not in listed:
-            raise _fail(f"--overwrite: {p} was not written by clearwater synth (not listed in "
-                        f"{output / 'synth.json'}); move it away or choose another -o")
+            raise _fail(
+                f"--overwrite: {p} was not written by clearwater synth (not listed in "
+                f"{output / 'synth.json'}); move it away or choose another -o"
+            )
     for p in previous:
         p.unlink()
 
@@ -88,8 +104,12 @@ def register(app: typer.Typer) -> None:
 
     @app.command("synth")
     def synth_cmd(
-        clean: Optional[list[Path]] = typer.Argument(None, metavar="CLEAN", help="Clean images or folders; none: the built-in scenes."),
-        output: Path = typer.Option(..., "-o", "--output", help="Output folder: raw/ and reference/ are written in it."),
+        clean: list[Path] | None = typer.Argument(
+            None, metavar="CLEAN", help="Clean images or folders; none: the built-in scenes."
+        ),
+        output: Path = typer.Option(
+            ..., "-o", "--output", help="Output folder: raw/ and reference/ are written in it."
+        ),
         water: str = typer.Option("coastal-3C", "--water", help=_WATER_HELP),
         light: str = typer.Option("lamp", "--light", help=_LIGHT_HELP),
         turbidity: float = typer.Option(1.0, "--turbidity", help="Scales attenuation and scattering (0 < X <= 20)."),
@@ -112,7 +132,14 @@ def register(app: typer.Typer) -> None:
             raise _fail(f"--light must be one of {'|'.join(LIGHTS)}, got {light!r}")
         if geometry not in DISTANCE_KINDS:
             raise _fail(f"--geometry must be one of {'|'.join(DISTANCE_KINDS)}, got {geometry!r}")
-        render_kw = dict(water=water, light=light, turbidity=turbidity, particles=particles, noise=noise, seed=seed)
+        render_kw: _RenderSettings = {
+            "water": water,
+            "light": light,
+            "turbidity": turbidity,
+            "particles": particles,
+            "noise": noise,
+            "seed": seed,
+        }
         try:  # validate every setting before any work
             render_underwater(builtin_scenes((16, 16))["colour-chart"], distance_map("wall", (16, 16)), **render_kw)
             distance_map(geometry, (16, 16), distance=distance, tilt_deg=tilt)
@@ -121,15 +148,20 @@ def register(app: typer.Typer) -> None:
             scenes = {} if files else builtin_scenes(wh, seed=seed)
         except (ValueError, typer.BadParameter) as exc:
             message = str(exc)
-            library_names = {"turbidity": "--turbidity", "particles": "--particles", "noise": "--noise",
-                             "distance": "--distance", "tilt_deg": "--tilt"}
+            library_names = {
+                "turbidity": "--turbidity",
+                "particles": "--particles",
+                "noise": "--noise",
+                "distance": "--distance",
+                "tilt_deg": "--tilt",
+            }
             for name, option in library_names.items():
                 if message.startswith(f"{name} "):
-                    message = option + message[len(name):]  # the option the user typed
+                    message = option + message[len(name) :]  # the option the user typed
             raise _fail(message) from None
 
         raw_dir, ref_dir = output / "raw", output / "reference"
-        items: list[tuple[str, object]] = []
+        items: list[tuple[str, Path | str]] = []
         if files:
             items = [(f.name, f) for f in files]
         else:
@@ -139,8 +171,12 @@ def register(app: typer.Typer) -> None:
 
         failures: list[str] = []
         start = time.perf_counter()
-        columns = (TextColumn(f"[bold blue]synth[/] {water}, {light}"), BarColumn(), MofNCompleteColumn(),
-                   TimeElapsedColumn())
+        columns = (
+            TextColumn(f"[bold blue]synth[/] {water}, {light}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TimeElapsedColumn(),
+        )
         with Progress(*columns, console=console) as progress:
             task = progress.add_task("synth", total=len(items))
             for name, item in items:
@@ -164,17 +200,30 @@ def register(app: typer.Typer) -> None:
 
         w_type = WATER_TYPES[water]
         record = {
-            "settings": {**render_kw, "size": size if not files else None, "geometry": geometry if files else "scene",
-                         "distance_m": distance if files else None, "tilt_deg": tilt if files else None},
-            "water": {"name": w_type.name, "description": w_type.description, "source": w_type.source,
-                      "attenuation_per_m_rgb": list(w_type.attenuation), "scattering_per_m_rgb": list(w_type.scattering)},
+            "settings": {
+                **render_kw,
+                "size": size if not files else None,
+                "geometry": geometry if files else "scene",
+                "distance_m": distance if files else None,
+                "tilt_deg": tilt if files else None,
+            },
+            "water": {
+                "name": w_type.name,
+                "description": w_type.description,
+                "source": w_type.source,
+                "attenuation_per_m_rgb": list(w_type.attenuation),
+                "scattering_per_m_rgb": list(w_type.scattering),
+            },
             "images": [name for name, _ in items],
         }
         output.mkdir(parents=True, exist_ok=True)
         (output / "synth.json").write_text(json.dumps(record, indent=2) + "\n")
         done = len(items) - len(failures)
-        console.print(f"[bold]{done}[/] pairs rendered in {time.perf_counter() - start:.1f} s -> {escape(str(raw_dir))} and "
-                      f"{escape(str(ref_dir))}", highlight=False)
+        console.print(
+            f"[bold]{done}[/] pairs rendered in {time.perf_counter() - start:.1f} s -> {escape(str(raw_dir))} and "
+            f"{escape(str(ref_dir))}",
+            highlight=False,
+        )
         for line in failures:
             console.print(f"[red]failed:[/] {escape(line)}", highlight=False)
         if failures:

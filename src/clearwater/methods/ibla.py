@@ -58,7 +58,9 @@ CITATION = (
 )
 
 PARAMS = (
-    Param("patch", 7, "local-maximum square of the blurriness and red-channel maps (pixels)", kind=int, low=1, high=101),
+    Param(
+        "patch", 7, "local-maximum square of the blurriness and red-channel maps (pixels)", kind=int, low=1, high=101
+    ),
     Param("distance", 8.0, "D_inf: distance of the farthest scene point (metres)", low=0.1, high=100.0),
     Param("beta_red", 1.0 / 7.0, "attenuation coefficient of red (1/metre)", low=0.001, high=10.0),
     Param("t_low", 0.1, "lower bound of the transmissions", low=0.01, high=1.0),
@@ -107,8 +109,8 @@ def background_light(x: np.ndarray, gray: np.ndarray, blur: np.ndarray) -> np.nd
     cands = [flat[idx].astype(np.float64).mean(axis=0)]
     min_side = max(4, min(x.shape[:2]) // 16)
     for score, stat in ((gray, "var"), (blur, "mean")):
-        t, b, l, r = quadtree_region(score, statistic=stat, min_side=min_side)
-        cands.append(x[t:b, l:r].reshape(-1, 3).astype(np.float64).mean(axis=0))
+        top, bottom, left, right = quadtree_region(score, statistic=stat, min_side=min_side)
+        cands.append(x[top:bottom, left:right].reshape(-1, 3).astype(np.float64).mean(axis=0))
     c = np.array(cands)
     alpha = sigmoid(float(np.mean(gray > 0.5)), 0.2)
     return np.maximum(alpha * c.max(axis=0) + (1.0 - alpha) * c.min(axis=0), MIN_LIGHT)
@@ -165,7 +167,10 @@ def _reference(x: np.ndarray, **p: Any) -> np.ndarray:
 
 METHOD = Method(
     name="ibla",
-    summary="Restoration with depth from blurriness, red and max-intensity priors, per-channel attenuation (Peng and Cosman 2017).",
+    summary=(
+        "Restoration with depth from blurriness, red and max-intensity priors, per-channel attenuation (Peng and "
+        "Cosman 2017)."
+    ),
     citation=CITATION,
     params=PARAMS,
     render=_render,

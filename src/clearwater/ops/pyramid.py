@@ -29,7 +29,7 @@ returned   as the input        same float dtype
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from collections.abc import Sequence
 
 import cv2
 import numpy as np
@@ -107,9 +107,7 @@ def collapse_pyramid(pyramid: Sequence[np.ndarray]) -> np.ndarray:
     return x
 
 
-def pyramid_fusion(
-    inputs: Sequence[np.ndarray], weights: Sequence[np.ndarray], *, levels: int = 5
-) -> np.ndarray:
+def pyramid_fusion(inputs: Sequence[np.ndarray], weights: Sequence[np.ndarray], *, levels: int = 5) -> np.ndarray:
     """Blend ``inputs`` with per-pixel ``weights`` level by level (Burt and Adelson 1983).
 
     Parameters
@@ -127,10 +125,12 @@ def pyramid_fusion(
         The collapsed fused pyramid, the inputs' shape and dtype (not clipped).
     """
     if len(inputs) == 0 or len(inputs) != len(weights):
-        raise ValueError(f"inputs and weights must be non-empty and of equal length, got {len(inputs)} and {len(weights)}")
+        raise ValueError(
+            f"inputs and weights must be non-empty and of equal length, got {len(inputs)} and {len(weights)}"
+        )
     first = _float(inputs[0], "inputs[0]")
     fused: list[np.ndarray] | None = None
-    for k, (img, w) in enumerate(zip(inputs, weights)):
+    for k, (img, w) in enumerate(zip(inputs, weights, strict=True)):
         a = _float(img, f"inputs[{k}]")
         wk = _float(w, f"weights[{k}]")
         if a.shape != first.shape:
@@ -139,6 +139,8 @@ def pyramid_fusion(
             raise ValueError(f"weights[{k}] must have shape {a.shape[:2]}, got {wk.shape}")
         lap = laplacian_pyramid(a, levels=levels)
         gw = gaussian_pyramid(wk.astype(a.dtype, copy=False), levels=levels)
-        terms = [lv * (g[..., None] if lv.ndim == 3 else g) for lv, g in zip(lap, gw)]
-        fused = terms if fused is None else [f + t for f, t in zip(fused, terms)]
+        terms = [lv * (g[..., None] if lv.ndim == 3 else g) for lv, g in zip(lap, gw, strict=True)]
+        fused = terms if fused is None else [f + t for f, t in zip(fused, terms, strict=True)]
+    if fused is None:  # not reached: inputs was checked to be non-empty
+        raise ValueError("inputs must be non-empty")
     return collapse_pyramid(fused)

@@ -23,9 +23,7 @@ from .._checks import positive_int
 __all__ = ["quadtree_region"]
 
 
-def quadtree_region(
-    score_map: np.ndarray, *, statistic: str = "mean", min_side: int = 8
-) -> tuple[int, int, int, int]:
+def quadtree_region(score_map: np.ndarray, *, statistic: str = "mean", min_side: int = 8) -> tuple[int, int, int, int]:
     """Region ``(top, bottom, left, right)`` (half-open) reached by repeatedly keeping the
     quadrant of lowest ``statistic`` of ``score_map`` ("mean" or "var") until its
     larger side is at most ``min_side`` (or it cannot be split). Ties keep the first
@@ -48,8 +46,8 @@ def quadtree_region(
         mr, mc = (top + bottom) // 2, (left + right) // 2
         quads = [(top, mr, left, mc), (top, mr, mc, right), (mr, bottom, left, mc), (mr, bottom, mc, right)]
         scores = []
-        for t, b, l, r in quads:
-            block = a[t:b, l:r]
+        for t, b, c0, c1 in quads:
+            block = a[t:b, c0:c1]
             scores.append(float(block.mean() if statistic == "mean" else block.var()))
         top, bottom, left, right = quads[int(np.argmin(scores))]
     return top, bottom, left, right

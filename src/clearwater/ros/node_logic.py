@@ -19,8 +19,9 @@ import math
 import threading
 import time
 from collections import deque
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import Any, Callable, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -54,10 +55,22 @@ __all__ = [
 
 #: The node's own parameters (the method's are added by :func:`parameter_specs`).
 NODE_PARAMS: tuple[Param, ...] = (
-    Param("method", DEFAULT_METHOD, "enhancement method (see `clearwater methods`)", kind=str, choices=tuple(method_names())),
+    Param(
+        "method",
+        DEFAULT_METHOD,
+        "enhancement method (see `clearwater methods`)",
+        kind=str,
+        choices=tuple(method_names()),
+    ),
     Param("smoothing", True, "smooth the method's global statistics over time (stream layer)", kind=bool),
     Param("time_constant", 1.0, "smoothing time constant, seconds", low=0.01, high=60.0),
-    Param("scene_cut", DEFAULT_SCENE_CUT, "histogram distance that restarts the smoothing (1 disables it)", low=0.01, high=1.0),
+    Param(
+        "scene_cut",
+        DEFAULT_SCENE_CUT,
+        "histogram distance that restarts the smoothing (1 disables it)",
+        low=0.01,
+        high=1.0,
+    ),
     Param("publish_compressed", False, "also publish image_enhanced/compressed (JPEG)", kind=bool),
     Param("jpeg_quality", 90, "JPEG quality of image_enhanced/compressed", kind=int, low=1, high=100),
 )
@@ -172,11 +185,16 @@ class EnhancerCore:
                 **method_values,
             )
             self._stream = stream
-        elif applied:
+        elif applied and self._stream is not None:  # not rebuilt: the stream exists
             self._stream.set_params(**method_values)
         self.values = values
         self.ignored = ignored
         return applied
+
+    def _built_stream(self) -> StreamEnhancer:
+        if self._stream is None:  # not reached: __init__ builds it
+            raise RuntimeError("the stream enhancer was not built")
+        return self._stream
 
     def update(self, changes: Mapping[str, Any]) -> dict[str, Any]:
         """Apply changed values between frames; return those that changed.
@@ -191,12 +209,12 @@ class EnhancerCore:
     def reset(self) -> None:
         """Forget the smoothed statistics (e.g. after a jump back in time)."""
         with self._lock:
-            self._stream.reset()
+            self._built_stream().reset()
 
     def enhance_rgb(self, rgb: np.ndarray, timestamp: float | None = None) -> np.ndarray:
         """Enhance one RGB uint8 frame through the stream layer."""
         with self._lock:
-            return self._stream.process(rgb, timestamp)
+            return self._built_stream().process(rgb, timestamp)
 
     def process_image(self, msg: Any, timestamp: float | None = None) -> tuple[EncodedImage, np.ndarray]:
         """Decode a ``sensor_msgs/Image``, enhance it, encode it in the input's encoding.
@@ -423,7 +441,7 @@ class FrameWorker:
         self._running = True
         self._thread = threading.Thread(target=self._run, name=name, daemon=True)
 
-    def start(self) -> "FrameWorker":
+    def start(self) -> FrameWorker:
         self._thread.start()
         return self
 

@@ -40,11 +40,12 @@ import statistics
 import threading
 import time
 from collections import deque
+from collections.abc import Generator, Mapping, Sequence
 from dataclasses import dataclass
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from importlib import resources
 from pathlib import Path
-from typing import Any, Iterator, Mapping, Sequence
+from typing import Any
 
 import cv2
 import numpy as np
@@ -52,7 +53,15 @@ import numpy as np
 from ..api import DEFAULT_METHOD
 from .enhancer import StreamEnhancer
 
-__all__ = ["LatestFrame", "LiveEnhancer", "LiveServer", "open_source", "parse_address", "parse_allow_host", "serve_live"]
+__all__ = [
+    "LatestFrame",
+    "LiveEnhancer",
+    "LiveServer",
+    "open_source",
+    "parse_address",
+    "parse_allow_host",
+    "serve_live",
+]
 
 #: Seconds of history behind the frames-per-second figures.
 _RATE_WINDOW = 2.0
@@ -115,7 +124,7 @@ class LatestFrame:
         """
         with self._cond:
             consume = after is None
-            floor = self._taken if consume else after
+            floor = self._taken if after is None else after
             if not self._cond.wait_for(lambda: self._seq > floor or self._closed, timeout=timeout):
                 return None
             if self._seq <= floor:
@@ -135,7 +144,9 @@ def _is_camera(source: str) -> bool:
     return source.strip().isdigit()
 
 
-def open_source(source: str | int, *, loop: bool = True, stop: threading.Event | None = None) -> Iterator[np.ndarray]:
+def open_source(
+    source: str | int, *, loop: bool = True, stop: threading.Event | None = None
+) -> Generator[np.ndarray, None, None]:
     """Yield RGB uint8 frames from a camera index, a video file or a stream URL.
 
     A video file is played at its own rate (frames are held back to their
@@ -155,7 +166,9 @@ def open_source(source: str | int, *, loop: bool = True, stop: threading.Event |
     path = Path(text)
     is_file = path.exists()
     if not is_file and not re.match(r"^[a-zA-Z][a-zA-Z0-9+.-]*://", text):
-        raise SourceError(f"--source {text!r}: no such file, and not a camera index (0, 1...) or a URL (rtsp://, http://...)")
+        raise SourceError(
+            f"--source {text!r}: no such file, and not a camera index (0, 1...) or a URL (rtsp://, http://...)"
+        )
     try:
         container = av.open(text, "r", timeout=10.0)
     except av.FFmpegError as exc:
@@ -166,7 +179,7 @@ def open_source(source: str | int, *, loop: bool = True, stop: threading.Event |
     return _av_frames(container, text, paced=is_file, loop=loop and is_file, stop=stop)
 
 
-def _camera_frames(cap, stop: threading.Event) -> Iterator[np.ndarray]:
+def _camera_frames(cap, stop: threading.Event) -> Generator[np.ndarray, None, None]:
     try:
         while not stop.is_set():
             ok, bgr = cap.read()
@@ -177,7 +190,9 @@ def _camera_frames(cap, stop: threading.Event) -> Iterator[np.ndarray]:
         cap.release()
 
 
-def _av_frames(container, text: str, *, paced: bool, loop: bool, stop: threading.Event) -> Iterator[np.ndarray]:
+def _av_frames(
+    container, text: str, *, paced: bool, loop: bool, stop: threading.Event
+) -> Generator[np.ndarray, None, None]:
     import av
 
     try:
@@ -329,7 +344,7 @@ class LiveEnhancer:
         self.output.close()
 
     # -- control ------------------------------------------------------------------
-    def start(self) -> "LiveEnhancer":
+    def start(self) -> LiveEnhancer:
         """Start the capture and processing threads."""
         for target, name in ((self._capture, "clearwater-capture"), (self._process, "clearwater-process")):
             t = threading.Thread(target=target, name=name, daemon=True)
@@ -359,7 +374,7 @@ class LiveEnhancer:
             proc = list(self._processing)
             fps_in = self._in_rate.value(now)
             fps_out = self._out_rate.value(now)
-        waits = [a - b for a, b in zip(lat, proc)]
+        waits = [a - b for a, b in zip(lat, proc, strict=True)]
         med = lambda xs: round(statistics.median(xs) * 1e3, 2) if xs else None  # noqa: E731
         return {
             "source": self.source,
@@ -397,7 +412,7 @@ def _page() -> bytes:
 
 
 class _Handler(BaseHTTPRequestHandler):
-    server: "LiveServer"
+    server: LiveServer
     protocol_version = "HTTP/1.1"
 
     def setup(self) -> None:
@@ -533,8 +548,10 @@ class LiveServer(ThreadingHTTPServer):
             value = f"{value}:80"  # a browser leaves out the default port
         if value in self.allowed_hosts:
             return None
-        return (f"forbidden: Host {header.strip()!r} is not this server (allowed: {allowed}); "
-                "start clearwater live with --allow-host NAME to accept another name\n")
+        return (
+            f"forbidden: Host {header.strip()!r} is not this server (allowed: {allowed}); "
+            "start clearwater live with --allow-host NAME to accept another name\n"
+        )
 
     # -- a bounded number of connection threads ---------------------------------------
     def process_request(self, request: socket.socket, client_address: Any) -> None:
@@ -562,8 +579,10 @@ class LiveServer(ThreadingHTTPServer):
     def _refuse(self, request: socket.socket) -> None:
         """Answer 503 from the accepting thread, without waiting on the client."""
         body = f"busy: {self.max_connections} connections are open; try again later\n".encode()
-        head = ("HTTP/1.1 503 Service Unavailable\r\nContent-Type: text/plain; charset=utf-8\r\n"
-                f"Content-Length: {len(body)}\r\nRetry-After: 5\r\nConnection: close\r\n\r\n").encode()
+        head = (
+            "HTTP/1.1 503 Service Unavailable\r\nContent-Type: text/plain; charset=utf-8\r\n"
+            f"Content-Length: {len(body)}\r\nRetry-After: 5\r\nConnection: close\r\n\r\n"
+        ).encode()
         try:
             request.setblocking(False)
             try:
@@ -582,8 +601,11 @@ class LiveServer(ThreadingHTTPServer):
 
         exc = sys.exc_info()[1]
         if isinstance(exc, _GONE):
-            _log.debug("client %s disconnected: %s", client_address[0] if client_address else "?",
-                       f"{type(exc).__name__}: {exc}")
+            _log.debug(
+                "client %s disconnected: %s",
+                client_address[0] if client_address else "?",
+                f"{type(exc).__name__}: {exc}",
+            )
         else:
             _log.error("error serving %s", client_address, exc_info=exc)
 
@@ -634,13 +656,22 @@ def parse_address(text: str) -> tuple[str, int]:
     return host or "127.0.0.1", int(port)
 
 
-def serve_live(live: LiveEnhancer, host: str = "127.0.0.1", port: int = 8080, *, allow_hosts: Sequence[str] = (),
-               timeout: float = DEFAULT_TIMEOUT, max_connections: int = DEFAULT_MAX_CONNECTIONS) -> LiveServer:
+def serve_live(
+    live: LiveEnhancer,
+    host: str = "127.0.0.1",
+    port: int = 8080,
+    *,
+    allow_hosts: Sequence[str] = (),
+    timeout: float = DEFAULT_TIMEOUT,
+    max_connections: int = DEFAULT_MAX_CONNECTIONS,
+) -> LiveServer:
     """Start ``live`` and a :class:`LiveServer` for it in a background thread; returns the server.
 
     ``allow_hosts``, ``timeout`` and ``max_connections`` are those of :class:`LiveServer`.
     """
     server = LiveServer(live, host, port, allow_hosts=allow_hosts, timeout=timeout, max_connections=max_connections)
     live.start()
-    threading.Thread(target=server.serve_forever, kwargs={"poll_interval": 0.2}, name="clearwater-http", daemon=True).start()
+    threading.Thread(
+        target=server.serve_forever, kwargs={"poll_interval": 0.2}, name="clearwater-http", daemon=True
+    ).start()
     return server

@@ -10,9 +10,10 @@ audio are kept; the output appears under its final name only when all went well.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -132,7 +133,8 @@ def enhance_video(
             )
             audio = "none" if reader.audio_stream is None else ("re-encoded" if writer.reencodes_audio else "copied")
             done = 0
-            first = last = None
+            first: float | None = None
+            last: float | None = None
             for item in reader:
                 if not isinstance(item, VideoFrame):
                     writer.write_audio(item)
@@ -151,5 +153,5 @@ def enhance_video(
                 writer.abort()
             raise
     seconds = time.perf_counter() - start
-    duration = (last - first) + 1.0 / float(info.fps) if done else 0.0
+    duration = (last - first) + 1.0 / float(info.fps) if first is not None and last is not None else 0.0
     return VideoResult(output, done, duration, seconds, meter.value, enhancer.scene_cuts, audio)

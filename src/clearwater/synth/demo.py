@@ -11,9 +11,9 @@ from __future__ import annotations
 import html
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
 
 from .._image import to_uint8
 from ..io.image import write_image
@@ -106,10 +106,12 @@ def build_demo(
                 score = psnr(out, truth)
                 result.scores[(scene, label, m)] = score
                 cells.append((m, f"images/{stem}_{m}.png", score))
-            rows.append({"scene": scene, "label": label, "water": water, "truth": f"images/{scene}_truth.png",
-                         "cells": cells})
-    result.index.write_text(_page(rows, waters, usable, result.missing_methods, size, light, particles, seed),
-                            encoding="utf-8")
+            rows.append(
+                {"scene": scene, "label": label, "water": water, "truth": f"images/{scene}_truth.png", "cells": cells}
+            )
+    result.index.write_text(
+        _page(rows, waters, usable, result.missing_methods, size, light, particles, seed), encoding="utf-8"
+    )
     result.seconds = time.perf_counter() - start
     return result
 
@@ -117,16 +119,34 @@ def build_demo(
 _CSS = """
 :root { --ink:#1d2733; --muted:#5b6b7c; --line:#dde3ea; --bg:#f6f8fa; --card:#fff; --accent:#0b6e99; }
 * { box-sizing: border-box; }
-body { margin:0; font:15px/1.55 system-ui,-apple-system,"Segoe UI",Roboto,sans-serif; color:var(--ink); background:var(--bg); }
+body {
+  margin:0;
+  font:15px/1.55 system-ui,-apple-system,"Segoe UI",Roboto,sans-serif;
+  color:var(--ink);
+  background:var(--bg);
+}
 header { background:linear-gradient(120deg,#0b3d5c,#0b6e99 60%,#3a8f7a); color:#fff; padding:28px 40px 24px; }
 header h1 { margin:0 0 4px; font-size:26px; font-weight:650; letter-spacing:.2px; }
 header p { margin:0; opacity:.9; max-width:980px; }
 main { padding:24px 40px 48px; max-width:1500px; margin:0 auto; }
-section.card { background:var(--card); border:1px solid var(--line); border-radius:10px; padding:18px 22px; margin:0 0 22px; }
+section.card {
+  background:var(--card);
+  border:1px solid var(--line);
+  border-radius:10px;
+  padding:18px 22px;
+  margin:0 0 22px;
+}
 h2 { font-size:19px; margin:0 0 10px; }
 h3 { font-size:16px; margin:18px 0 8px; color:var(--accent); }
 .model { display:grid; grid-template-columns: minmax(0,1.25fr) minmax(0,1fr); gap:24px; }
-.eq { font-family:"STIX Two Math","Cambria Math",Georgia,serif; font-size:17px; background:var(--bg); border-radius:8px; padding:10px 14px; margin:8px 0; }
+.eq {
+  font-family:"STIX Two Math","Cambria Math",Georgia,serif;
+  font-size:17px;
+  background:var(--bg);
+  border-radius:8px;
+  padding:10px 14px;
+  margin:8px 0;
+}
 table.coef { border-collapse:collapse; font-size:13.5px; width:100%; }
 table.coef th, table.coef td { border-bottom:1px solid var(--line); padding:5px 8px; text-align:right; }
 table.coef th:first-child, table.coef td:first-child { text-align:left; }
@@ -137,12 +157,28 @@ figcaption { padding:6px 9px; font-size:13px; display:flex; justify-content:spac
 figcaption b { font-weight:600; }
 .psnr { font-variant-numeric: tabular-nums; color:var(--muted); }
 .best .psnr { color:#137a3a; font-weight:650; }
-.tag { display:inline-block; font-size:12px; padding:1px 8px; border-radius:999px; color:#fff; margin-left:6px; vertical-align:2px; }
+.tag {
+  display:inline-block;
+  font-size:12px;
+  padding:1px 8px;
+  border-radius:999px;
+  color:#fff;
+  margin-left:6px;
+  vertical-align:2px;
+}
 .tag.brown { background:#7a5a2b; } .tag.green { background:#3f7d4a; } .tag.blue { background:#1f5f99; }
 .note { color:var(--muted); font-size:13.5px; }
 .warn { background:#fff6e0; border:1px solid #f0d48a; border-radius:8px; padding:8px 12px; font-size:14px; }
 footer { color:var(--muted); font-size:13px; padding:0 40px 30px; max-width:1500px; margin:0 auto; }
-#zoom { position:fixed; inset:0; background:rgba(10,20,30,.88); display:none; align-items:center; justify-content:center; cursor:zoom-out; }
+#zoom {
+  position:fixed;
+  inset:0;
+  background:rgba(10,20,30,.88);
+  display:none;
+  align-items:center;
+  justify-content:center;
+  cursor:zoom-out;
+}
 #zoom img { max-width:94vw; max-height:92vh; border-radius:6px; box-shadow:0 8px 40px rgba(0,0,0,.5); }
 #zoom.on { display:flex; }
 """
@@ -155,7 +191,10 @@ window.addEventListener('load', () => {
   document.body.dataset.imagesBroken = broken;
 });
 const z = document.getElementById('zoom'), zi = z.querySelector('img');
-document.querySelectorAll('figure img').forEach(im => im.addEventListener('click', () => { zi.src = im.src; z.classList.add('on'); }));
+document.querySelectorAll('figure img').forEach(im => im.addEventListener('click', () => {
+  zi.src = im.src;
+  z.classList.add('on');
+}));
 z.addEventListener('click', () => z.classList.remove('on'));
 document.addEventListener('keydown', e => { if (e.key === 'Escape') z.classList.remove('on'); });
 """
@@ -177,7 +216,9 @@ def _page(rows, waters, methods, missing, size, light, particles, seed) -> str:
     lamps = LIGHTS[light]
     lamp_text = (
         f"{len(lamps)} lamp{'s' if len(lamps) != 1 else ''} beside the camera, beam half-power half-angle "
-        f"{lamps[0].half_angle_deg:.0f}&deg;" if lamps else "no lamp (daylight from above)"
+        f"{lamps[0].half_angle_deg:.0f}&deg;"
+        if lamps
+        else "no lamp (daylight from above)"
     )
     parts = [
         "<!doctype html><html lang='en'><head><meta charset='utf-8'>",
@@ -216,8 +257,10 @@ def _page(rows, waters, methods, missing, size, light, particles, seed) -> str:
     ]
     if missing:
         items = "".join(f"<li><code>{e(m)}</code>: {e(why)}</li>" for m, why in missing.items())
-        parts.append("<section class='card warn'>Methods left out or incomplete (not registered in this build, "
-                     f"or failed while rendering; each reason below):<ul>{items}</ul></section>")
+        parts.append(
+            "<section class='card warn'>Methods left out or incomplete (not registered in this build, "
+            f"or failed while rendering; each reason below):<ul>{items}</ul></section>"
+        )
     scenes: dict[str, list[dict]] = {}
     for row in rows:
         scenes.setdefault(row["scene"], []).append(row)
@@ -226,23 +269,31 @@ def _page(rows, waters, methods, missing, size, light, particles, seed) -> str:
         parts.append(f"<section class='card'><h2>{e(SCENE_CAPTIONS.get(scene, scene))}</h2>")
         for row in srows:
             best = max((c[2] for c in row["cells"]), default=None)
-            parts.append(f"<h3>{e(row['label'].capitalize())} water <span class='tag {e(row['label'])}'>"
-                         f"{e(row['water'])}</span></h3>")
+            parts.append(
+                f"<h3>{e(row['label'].capitalize())} water <span class='tag {e(row['label'])}'>"
+                f"{e(row['water'])}</span></h3>"
+            )
             parts.append(f"<div class='row' style='grid-template-columns:repeat({ncols},minmax(0,1fr))'>")
             for name, src, score in row["cells"]:
                 title = "raw" if name == "raw" else name
                 cls = " class='best'" if score == best and len(row["cells"]) > 1 else ""
-                parts.append(f"<figure{cls}><img src='{e(src)}' alt='{e(scene)} {e(row['label'])} {e(name)}' "
-                             f"><figcaption><b>{e(title)}</b><span class='psnr'>PSNR "
-                             f"{_fmt_db(score)}</span></figcaption></figure>")
-            parts.append(f"<figure><img src='{e(row['truth'])}' alt='{e(scene)} ground truth'>"
-                         "<figcaption><b>ground truth</b><span class='psnr'>the clean scene</span></figcaption>"
-                         "</figure></div>")
+                parts.append(
+                    f"<figure{cls}><img src='{e(src)}' alt='{e(scene)} {e(row['label'])} {e(name)}' "
+                    f"><figcaption><b>{e(title)}</b><span class='psnr'>PSNR "
+                    f"{_fmt_db(score)}</span></figcaption></figure>"
+                )
+            parts.append(
+                f"<figure><img src='{e(row['truth'])}' alt='{e(scene)} ground truth'>"
+                "<figcaption><b>ground truth</b><span class='psnr'>the clean scene</span></figcaption>"
+                "</figure></div>"
+            )
         parts.append("</section>")
-    parts.append("</main><footer>Made by <code>clearwater demo</code>. References: J. S. Jaffe, "
-                 "&ldquo;Computer modeling and the design of optimal underwater imaging systems&rdquo;, IEEE J. "
-                 "Oceanic Eng. 15(2), 1990; D. Akkaynak and T. Treibitz, &ldquo;A revised underwater image "
-                 "formation model&rdquo;, CVPR 2018; N. G. Jerlov, <i>Marine Optics</i>, Elsevier, 1976; "
-                 "A. Bricaud, A. Morel and L. Prieur, Limnol. Oceanogr. 26, 1981.</footer>")
+    parts.append(
+        "</main><footer>Made by <code>clearwater demo</code>. References: J. S. Jaffe, "
+        "&ldquo;Computer modeling and the design of optimal underwater imaging systems&rdquo;, IEEE J. "
+        "Oceanic Eng. 15(2), 1990; D. Akkaynak and T. Treibitz, &ldquo;A revised underwater image "
+        "formation model&rdquo;, CVPR 2018; N. G. Jerlov, <i>Marine Optics</i>, Elsevier, 1976; "
+        "A. Bricaud, A. Morel and L. Prieur, Limnol. Oceanogr. 26, 1981.</footer>"
+    )
     parts.append(f"<div id='zoom'><img alt='enlarged'></div><script>{_JS}</script></body></html>\n")
     return "".join(parts)

@@ -93,7 +93,7 @@ def _aimed(position: tuple[float, float, float], target_z: float = 2.0) -> Lamp:
     p = np.array(position, dtype=np.float64)
     a = np.array([0.0, 0.0, target_z]) - p
     a /= np.linalg.norm(a)
-    return Lamp(tuple(p), tuple(a))  # type: ignore[arg-type]
+    return Lamp(tuple(p), tuple(a))
 
 
 #: Light set-ups: lamps above / beside the camera, aimed at a point 2 m ahead.
@@ -176,8 +176,11 @@ def render_underwater(
         raise ValueError(f"depth_m has shape {depth.shape}, expected {clean_rgb.shape[:2]} (the image's H, W)")
     if not np.all(np.isfinite(depth)) or depth.min() <= 0:
         raise ValueError("depth_m must be finite and positive (metres) everywhere")
-    for name, value, low, high in (("turbidity", turbidity, 0.0, 20.0), ("particles", particles, 0.0, 10.0),
-                                   ("noise", noise, 0.0, 10.0)):
+    for name, value, low, high in (
+        ("turbidity", turbidity, 0.0, 20.0),
+        ("particles", particles, 0.0, 10.0),
+        ("noise", noise, 0.0, 10.0),
+    ):
         if not np.isfinite(value) or not (low <= value <= high) or (name == "turbidity" and value == 0):
             raise ValueError(f"{name} must be in {'(' if name == 'turbidity' else '['}{low}, {high}], got {value!r}")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
@@ -265,7 +268,7 @@ def _add_particles(radiance, depth, rays, lamps, c, density, rng, fov_deg):
     vs = rng.uniform(0, h, count)
     fracs = rng.uniform(0.05, 0.95, count)
     out = radiance.copy()
-    for u, v, frac in zip(us, vs, fracs):
+    for u, v, frac in zip(us, vs, fracs, strict=True):
         iu, iv = min(int(u), w - 1), min(int(v), h - 1)
         s = max(0.1, frac * min(float(depth[iv, iu]), 4.0))
         q = rays[iv, iu] * s

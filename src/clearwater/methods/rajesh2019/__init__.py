@@ -72,15 +72,31 @@ from .reference import _reference, _reference_cc, _reference_clahe
 from .schedule import _process
 
 __all__ = [
-    "CITATION", "METHODS", "MIN_LIGHT", "MIN_WHITE", "P_BALANCE", "P_CLAHE", "P_DCP", "P_SHARPEN", "P_STRETCH", "P_WHITE",
-    "THESIS_CLAHE_CLIP", "THESIS_CLAHE_CLIP_OPENCV", "WHITE_GRID", "dark_grid_factor", "grid_atmospheric_light",
-    "grid_factor", "grid_patch",
+    "CITATION",
+    "METHODS",
+    "MIN_LIGHT",
+    "MIN_WHITE",
+    "P_BALANCE",
+    "P_CLAHE",
+    "P_DCP",
+    "P_SHARPEN",
+    "P_STRETCH",
+    "P_WHITE",
+    "THESIS_CLAHE_CLIP",
+    "THESIS_CLAHE_CLIP_OPENCV",
+    "WHITE_GRID",
+    "dark_grid_factor",
+    "grid_atmospheric_light",
+    "grid_factor",
+    "grid_patch",
 ]
 
 METHODS = {
     "rajesh2019": Method(
         name="rajesh2019",
-        summary="Thesis pipeline: stretch -> unsharp mask -> dark channel prior -> von Kries in LMS -> optional balance.",
+        summary=(
+            "Thesis pipeline: stretch -> unsharp mask -> dark channel prior -> von Kries in LMS -> optional balance."
+        ),
         citation=CITATION,
         params=P_STRETCH + P_SHARPEN + P_DCP + P_WHITE + P_BALANCE,
         render=_render,
@@ -91,8 +107,11 @@ METHODS = {
     ),
     "rajesh2019-clahe": Method(
         name="rajesh2019-clahe",
-        summary="Thesis pipeline with CLAHE on L* of L*a*b* as the colour correction (stretch -> sharpen -> DCP -> CLAHE).",
-        citation=CITATION + "; K. Zuiderveld, 'Contrast limited adaptive histogram equalization', Graphics Gems IV, 1994",
+        summary=(
+            "Thesis pipeline with CLAHE on L* of L*a*b* as the colour correction (stretch -> sharpen -> DCP -> CLAHE)."
+        ),
+        citation=CITATION
+        + "; K. Zuiderveld, 'Contrast limited adaptive histogram equalization', Graphics Gems IV, 1994",
         params=P_STRETCH + P_SHARPEN + P_DCP + P_CLAHE,
         render=_render_clahe,
         estimate=_estimate_clahe,
@@ -101,7 +120,10 @@ METHODS = {
     ),
     "colour-correction": Method(
         name="colour-correction",
-        summary="The thesis' real-time step alone: von Kries adaptation in LMS from an estimated white (+ optional balance).",
+        summary=(
+            "The thesis' real-time step alone: von Kries adaptation in LMS from an estimated white (+ optional "
+            "balance)."
+        ),
         citation="V. Rajesh, MSc thesis, ISEP/LSA, 2019 (Eq. 6.2); J. von Kries 1902; G. Buchsbaum 1980",
         params=P_WHITE + P_BALANCE,
         render=_render_cc,

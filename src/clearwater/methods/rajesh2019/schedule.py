@@ -26,7 +26,6 @@ from .fast import (
     _render,
 )
 
-
 #: Chunks of rows per dehazing part in which :func:`_process`'s two threads share the
 #: final pass: each thread does its own part's, then what is left of the other's. On a
 #: quiet machine the parts end about together (0.4 % slower than without sharing); with
@@ -135,7 +134,7 @@ def _process(frame: np.ndarray, **p: Any) -> np.ndarray:
         for j in (k, 1 - k):
             y0, y1 = rows[j]
             while (c := next(chunks[j])) < n:
-                if not wait(lambda: coefs[j] is not None):
+                if not wait(lambda j=j: coefs[j] is not None):
                     return
                 d.final_rows(coefs[j], y0 + (y1 - y0) * c // n, y0 + (y1 - y0) * (c + 1) // n)
 
@@ -149,7 +148,11 @@ def _process(frame: np.ndarray, **p: Any) -> np.ndarray:
 
     def helper() -> None:
         try:
-            lim = _estimate_limits(frame, p, stretch=True, blocks=blocks.result(), extremes=extremes) if within else first_lim
+            lim = (
+                _estimate_limits(frame, p, stretch=True, blocks=blocks.result(), extremes=extremes)
+                if within
+                else first_lim
+            )
             stats = _estimate_grids(frame, p, lim, want_white=True)
             setup = dehaze_setup(frame, first, stats, p, _adaptation(stats, p))
             with cond:
