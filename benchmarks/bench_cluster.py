@@ -80,8 +80,9 @@ def _tree(folder: Path) -> dict[str, bytes]:
 def _cluster(n: int):
     from distributed import Client, LocalCluster
 
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                           silence_logs=logging.CRITICAL)
+    cluster = LocalCluster(
+        n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.CRITICAL
+    )
     return cluster, Client(cluster)
 
 
@@ -102,10 +103,13 @@ def bench_equality_and_scaling(tmp: Path, n: int, size: tuple[int, int]) -> None
     src = tmp / "images"
     _make_images(src, n, size)
     t0 = time.perf_counter()
-    subprocess.run(CLI + ["enhance", str(src), "-o", str(tmp / "local"), "--method", "rajesh2019"], check=True,
-                   capture_output=True)
-    print(f"local `clearwater enhance` (2 threads): {n} images {size[0]}x{size[1]} in {time.perf_counter() - t0:.1f} s "
-          "(process start and JIT included)")
+    subprocess.run(
+        CLI + ["enhance", str(src), "-o", str(tmp / "local"), "--method", "rajesh2019"], check=True, capture_output=True
+    )
+    print(
+        f"local `clearwater enhance` (2 threads): {n} images {size[0]}x{size[1]} in {time.perf_counter() - t0:.1f} s "
+        "(process start and JIT included)"
+    )
     local = _tree(tmp / "local")
     walls = {}
     for workers in (1, 2):
@@ -120,9 +124,11 @@ def bench_equality_and_scaling(tmp: Path, n: int, size: tuple[int, int]) -> None
             client.close()
             cluster.close()
         same = sum(local.get(k) == v for k, v in _tree(tmp / f"cluster{workers}").items())
-        print(f"{workers} worker(s): {len(summary.written)} written, {len(summary.failures)} failed, "
-              f"{walls[workers]:.1f} s ({walls[workers] / n * 1000:.0f} ms an image); same bytes as local: {same} of {n}"
-              f" (target {n}); peak RSS a worker {max(rss.values()):.0f} MiB")
+        print(
+            f"{workers} worker(s): {len(summary.written)} written, {len(summary.failures)} failed, "
+            f"{walls[workers]:.1f} s ({walls[workers] / n * 1000:.0f} ms an image); same bytes as local: {same} of {n}"
+            f" (target {n}); peak RSS a worker {max(rss.values()):.0f} MiB"
+        )
     print(f"scaling, 2 workers over 1: {walls[1] / walls[2]:.2f}x (target >= 1.7x)")
 
 
@@ -152,32 +158,68 @@ def bench_overhead(tmp: Path, n: int) -> None:
     finally:
         client.close()
         cluster.close()
-    print(f"scheduling overhead, identity, {n} tasks on 1 worker: {wall:.2f} s against {serial:.2f} s in a loop: "
-          f"{(wall - serial) / n * 1000:.2f} ms a task of wall time (target <= 5 ms); CPU time (client, scheduler and "
-          f"worker) {(cpu - serial_cpu) / n * 1000:.2f} ms a task beyond the loop's; load average "
-          f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    print(
+        f"scheduling overhead, identity, {n} tasks on 1 worker: {wall:.2f} s against {serial:.2f} s in a loop: "
+        f"{(wall - serial) / n * 1000:.2f} ms a task of wall time (target <= 5 ms); CPU time (client, scheduler and "
+        f"worker) {(cpu - serial_cpu) / n * 1000:.2f} ms a task beyond the loop's; load average "
+        f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores"
+    )
 
 
 def bench_sigkill(tmp: Path) -> None:
     src = tmp / "images"
     info = tmp / "scheduler.json"
-    procs = [subprocess.Popen([str(DASK), "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
-                               "--scheduler-file", str(info)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    procs = [
+        subprocess.Popen(
+            [
+                str(DASK),
+                "scheduler",
+                "--host",
+                "127.0.0.1",
+                "--port",
+                "0",
+                "--no-dashboard",
+                "--scheduler-file",
+                str(info),
+            ],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+    ]
     try:
         while not info.exists():
             time.sleep(0.1)
         for _ in range(2):
-            procs.append(subprocess.Popen([str(DASK), "worker", "--scheduler-file", str(info), "--nthreads", "1",
-                                           "--no-nanny", "--host", "127.0.0.1", "--no-dashboard"],
-                                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+            procs.append(
+                subprocess.Popen(
+                    [
+                        str(DASK),
+                        "worker",
+                        "--scheduler-file",
+                        str(info),
+                        "--nthreads",
+                        "1",
+                        "--no-nanny",
+                        "--host",
+                        "127.0.0.1",
+                        "--no-dashboard",
+                    ],
+                    stdout=subprocess.DEVNULL,
+                    stderr=subprocess.DEVNULL,
+                )
+            )
         address = json.loads(info.read_text())["address"]
         from distributed import Client
 
         with Client(address, timeout=30) as client:
             client.wait_for_workers(2, timeout=120)
         out = tmp / "killed"
-        run = subprocess.Popen(CLI + ["enhance", str(src), "-o", str(out), "--method", "rajesh2019", "--scheduler", address],
-                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        run = subprocess.Popen(
+            CLI + ["enhance", str(src), "-o", str(out), "--method", "rajesh2019", "--scheduler", address],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+        )
         n = len(list(src.iterdir()))
         while len(list(out.glob("frame*"))) < max(2, n // 5) and run.poll() is None:
             time.sleep(0.02)
@@ -190,8 +232,10 @@ def bench_sigkill(tmp: Path) -> None:
             p.wait()
     local = _tree(tmp / "local")
     same = sum(local.get(k) == v for k, v in _tree(out).items())
-    print(f"SIGKILL of a worker after {at_kill} of {n} outputs: exit {run.returncode} (target 0), "
-          f"{same} of {n} outputs equal to the local run (target {n}); summary: {text.strip().splitlines()[-1]}")
+    print(
+        f"SIGKILL of a worker after {at_kill} of {n} outputs: exit {run.returncode} (target 0), "
+        f"{same} of {n} outputs equal to the local run (target {n}); summary: {text.strip().splitlines()[-1]}"
+    )
 
 
 def _make_video(path: Path, seconds: float) -> None:
@@ -203,8 +247,11 @@ def _make_video(path: Path, seconds: float) -> None:
     src = av.open(str(SAMPLE))
     rate = src.streams.video[0].average_rate
     src.close()
-    frames = [cv2.resize(f.rgb, (1920, 1080), interpolation=cv2.INTER_LINEAR)
-              for f in VideoReader(SAMPLE, audio=False) if isinstance(f, VideoFrame)]
+    frames = [
+        cv2.resize(f.rgb, (1920, 1080), interpolation=cv2.INTER_LINEAR)
+        for f in VideoReader(SAMPLE, audio=False)
+        if isinstance(f, VideoFrame)
+    ]
     total = int(round(seconds * float(rate)))
     with av.open(str(path), "w") as out:
         vs = out.add_stream("libx264", rate=rate)
@@ -213,7 +260,9 @@ def _make_video(path: Path, seconds: float) -> None:
         vs.codec_context.gop_size = 2 * int(round(float(rate)))  # a keyframe every 2 s, as the sample and most cameras
         for i in range(total):
             k = i % (2 * len(frames) - 2)  # forth and back, so the loop has no jump
-            frame = av.VideoFrame.from_ndarray(frames[k if k < len(frames) else 2 * len(frames) - 2 - k], format="rgb24")
+            frame = av.VideoFrame.from_ndarray(
+                frames[k if k < len(frames) else 2 * len(frames) - 2 - k], format="rgb24"
+            )
             frame.pts, frame.time_base = i, Fraction(1) / rate
             out.mux(vs.encode(frame))
         out.mux(vs.encode(None))
@@ -221,7 +270,7 @@ def _make_video(path: Path, seconds: float) -> None:
 
 def bench_video(tmp: Path, seconds: float) -> None:
     from clearwater.cluster.video import enhance_video_on_cluster
-    from clearwater.io.video import VideoFrame, VideoReader
+    from clearwater.io.video import VideoReader
 
     video = tmp / "long.mp4"
     _make_video(video, seconds)
@@ -239,27 +288,37 @@ def bench_video(tmp: Path, seconds: float) -> None:
         client.close()
         cluster.close()
     # the codec noise itself: both outputs against the local run encoded losslessly (crf 0)
-    subprocess.run(CLI + ["video", str(video), "-o", str(tmp / "lossless.mp4"), "--crf", "0"], check=True, capture_output=True)
+    subprocess.run(
+        CLI + ["video", str(video), "-o", str(tmp / "lossless.mp4"), "--crf", "0"], check=True, capture_output=True
+    )
     psnr = {"cluster": [], "local": [], "noise_cluster": []}
-    with VideoReader(tmp / "local.mp4", audio=False) as a, VideoReader(tmp / "cluster.mp4", audio=False) as b, \
-            VideoReader(tmp / "lossless.mp4", audio=False) as c:
-        for x, y, z in zip(a, b, c):
+    with (
+        VideoReader(tmp / "local.mp4", audio=False) as a,
+        VideoReader(tmp / "cluster.mp4", audio=False) as b,
+        VideoReader(tmp / "lossless.mp4", audio=False) as c,
+    ):
+        for x, y, z in zip(a, b, c, strict=True):
             psnr["cluster"].append(_psnr(x.rgb, y.rgb))
             psnr["local"].append(_psnr(x.rgb, z.rgb))
             psnr["noise_cluster"].append(_psnr(y.rgb, z.rgb))
     q = {k: (min(v), float(np.median(v))) for k, v in psnr.items()}
-    print(f"video 1080p, {seconds:.0f} s ({result.frames} frames, {len(psnr['local'])} compared): `clearwater video` "
-          f"{local:.1f} s (process start included), 2 workers {wall:.1f} s: {local / wall:.2f}x (target >= 1.7x); "
-          f"peak RSS a worker {max(rss.values()):.0f} MiB")
-    print(f"  cluster output against the local output: worst frame {q['cluster'][0]:.1f} dB, median {q['cluster'][1]:.1f}"
-          f" (target >= 40); codec noise, against the same frames encoded losslessly: local output worst "
-          f"{q['local'][0]:.1f} / median {q['local'][1]:.1f} dB, cluster output worst {q['noise_cluster'][0]:.1f} / median "
-          f"{q['noise_cluster'][1]:.1f} dB")
+    print(
+        f"video 1080p, {seconds:.0f} s ({result.frames} frames, {len(psnr['local'])} compared): `clearwater video` "
+        f"{local:.1f} s (process start included), 2 workers {wall:.1f} s: {local / wall:.2f}x (target >= 1.7x); "
+        f"peak RSS a worker {max(rss.values()):.0f} MiB"
+    )
+    print(
+        f"  cluster output against the local output: worst frame {q['cluster'][0]:.1f} dB, median {q['cluster'][1]:.1f}"
+        f" (target >= 40); codec noise, against the same frames encoded losslessly: local output worst "
+        f"{q['local'][0]:.1f} / median {q['local'][1]:.1f} dB, cluster output worst "
+        f"{q['noise_cluster'][0]:.1f} / median "
+        f"{q['noise_cluster'][1]:.1f} dB"
+    )
 
 
 def _psnr(a: np.ndarray, b: np.ndarray) -> float:
     mse = float(np.mean((a.astype(np.float64) - b) ** 2))
-    return float("inf") if mse == 0 else 10 * np.log10(255.0 ** 2 / mse)
+    return float("inf") if mse == 0 else 10 * np.log10(255.0**2 / mse)
 
 
 def main() -> None:

@@ -29,7 +29,6 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import hashlib
 import json
 import os
 import subprocess
@@ -78,10 +77,15 @@ def section_paired(methods: list[str], every: int, out: dict) -> None:
         print(f"{name} ({len(pairs)} images)")
         for m in ["identity", *methods]:
             outs = [clearwater.enhance(raw, method=m) for raw, _ in pairs]
-            ps = [psnr(o, ref) for o, (_, ref) in zip(outs, pairs)]
-            ss = [ssim(o, ref) for o, (_, ref) in zip(outs, pairs)]
-            out.setdefault("paired", {}).setdefault(name, {})[m] = {"psnr": float(np.mean(ps)), "ssim": float(np.mean(ss))}
-            print(f"  {'raw input' if m == 'identity' else m:24s} {_mean_ci(ps, groups)}  {np.mean(ss):.4f}", flush=True)
+            ps = [psnr(o, ref) for o, (_, ref) in zip(outs, pairs, strict=True)]
+            ss = [ssim(o, ref) for o, (_, ref) in zip(outs, pairs, strict=True)]
+            out.setdefault("paired", {}).setdefault(name, {})[m] = {
+                "psnr": float(np.mean(ps)),
+                "ssim": float(np.mean(ss)),
+            }
+            print(
+                f"  {'raw input' if m == 'identity' else m:24s} {_mean_ci(ps, groups)}  {np.mean(ss):.4f}", flush=True
+            )
 
 
 def _synthetic(every: int):
@@ -101,8 +105,9 @@ def _synthetic(every: int):
         clean = read_image(path)
         scale = SYNTH_SIDE / max(clean.shape[:2])
         if scale < 1:
-            clean = cv2.resize(clean, (round(clean.shape[1] * scale), round(clean.shape[0] * scale)),
-                               interpolation=cv2.INTER_AREA)
+            clean = cv2.resize(
+                clean, (round(clean.shape[1] * scale), round(clean.shape[0] * scale)), interpolation=cv2.INTER_AREA
+            )
         depth = scene_distance_map(scenes[k % len(scenes)], (clean.shape[1], clean.shape[0]))
         water = HELD_OUT_WATERS[k % len(HELD_OUT_WATERS)]
         for light in ("lamp", "two-lamps", "none"):
@@ -144,8 +149,10 @@ def section_unpaired(methods: list[str], every: int, out: dict) -> None:
             print(f"  {'raw input' if m == 'identity' else m:24s} {q:.3f} / {c:.3f}", flush=True)
         if name.startswith("oceandark"):
             for m in methods:
-                pairs = [feature_matches(im, lambda x: clearwater.enhance(x, method=m), detectors=["orb"])["orb"]
-                         for im in images]
+                pairs = [
+                    feature_matches(im, lambda x, m=m: clearwater.enhance(x, method=m), detectors=["orb"])["orb"]
+                    for im in images
+                ]
                 raw_in, enh_in = (int(sum(p[i] for p in pairs)) for i in (0, 1))
                 out.setdefault("matches", {})[m] = {"raw": raw_in, "enhanced": enh_in}
                 print(f"  RANSAC inliers, {m}: raw {raw_in}, enhanced {enh_in} (sum over {len(pairs)} frames)")
@@ -176,14 +183,22 @@ def section_speed(methods: list[str], out: dict) -> None:
         print(f"  {m:24s} fast against reference: min {min(db):.1f} dB over {len(real)} real images")
         hashes = set()
         for threads in ("1", "2"):
-            env = {**os.environ, "NUMBA_NUM_THREADS": threads, "OPENBLAS_NUM_THREADS": threads,
-                   "OMP_NUM_THREADS": threads, "PYTHONPATH": str(ROOT / "src")}
+            env = {
+                **os.environ,
+                "NUMBA_NUM_THREADS": threads,
+                "OPENBLAS_NUM_THREADS": threads,
+                "OMP_NUM_THREADS": threads,
+                "PYTHONPATH": str(ROOT / "src"),
+            }
             for _ in range(2):
-                res = subprocess.run([sys.executable, "-c", _HASH_SNIPPET, m], env=env, capture_output=True, text=True,
-                                     check=True)
+                res = subprocess.run(
+                    [sys.executable, "-c", _HASH_SNIPPET, m], env=env, capture_output=True, text=True, check=True
+                )
                 hashes.add(res.stdout.strip())
-        print(f"  {m:24s} output bytes across 4 fresh processes (1 and 2 threads): "
-              f"{'identical' if len(hashes) == 1 else f'{len(hashes)} different'}")
+        print(
+            f"  {m:24s} output bytes across 4 fresh processes (1 and 2 threads): "
+            f"{'identical' if len(hashes) == 1 else f'{len(hashes)} different'}"
+        )
         out.setdefault("deterministic", {})[m] = len(hashes) == 1
 
 

@@ -130,12 +130,28 @@ def paired(set_name: str, methods: list[str], quick: bool) -> dict[str, dict]:
             ps.append(psnr(out, ref))
             ss.append(ssim(out, ref))
         dt = (time.perf_counter() - t0) / max(len(pairs), 1)
-        rows[name] = {"psnr": float(np.mean(ps)) if ps and not err else None, "ssim": float(np.mean(ss)) if ss and not err else None, "s_per_image": dt, "n": len(pairs), "error": err}
+        rows[name] = {
+            "psnr": float(np.mean(ps)) if ps and not err else None,
+            "ssim": float(np.mean(ss)) if ss and not err else None,
+            "s_per_image": dt,
+            "n": len(pairs),
+            "error": err,
+        }
         if not err and np.all(np.isfinite(ps)):
             ci = bootstrap_mean(ps, groups=scenes)
-            rows[name].update(psnr_ci=[ci.low, ci.high], per_image_psnr=[float(v) for v in ps], per_image_ssim=[float(v) for v in ss])
+            rows[name].update(
+                psnr_ci=[ci.low, ci.high], per_image_psnr=[float(v) for v in ps], per_image_ssim=[float(v) for v in ss]
+            )
         band = f" [{rows[name]['psnr_ci'][0]:.2f}, {rows[name]['psnr_ci'][1]:.2f}]" if "psnr_ci" in rows[name] else ""
-        print(f"  {name:24s} " + (f"error {err}" if err else f"{rows[name]['psnr']:7.3f} dB{band}  {rows[name]['ssim']:.4f}  ({dt:.2f} s/image)"), flush=True)
+        print(
+            f"  {name:24s} "
+            + (
+                f"error {err}"
+                if err
+                else f"{rows[name]['psnr']:7.3f} dB{band}  {rows[name]['ssim']:.4f}  ({dt:.2f} s/image)"
+            ),
+            flush=True,
+        )
     _margin(set_name, rows, scenes)
     return rows
 
@@ -156,16 +172,20 @@ def _margin(set_name: str, rows: dict[str, dict], scenes: list[int]) -> None:
         side = "lies below" if high < target else "lies above" if low > target else "contains"
         return f" ({side} the target {target})"
 
-    print(f"  clearwater 95% intervals over {len(set(scenes))} scenes: PSNR [{low:.2f}, {high:.2f}] dB"
-          f"{against(low, high, TARGET_PSNR)}, SSIM [{sc.low:.4f}, {sc.high:.4f}]{against(sc.low, sc.high, TARGET_SSIM)}")
+    print(
+        f"  clearwater 95% intervals over {len(set(scenes))} scenes: PSNR [{low:.2f}, {high:.2f}] dB"
+        f"{against(low, high, TARGET_PSNR)}, SSIM [{sc.low:.4f}, {sc.high:.4f}]{against(sc.low, sc.high, TARGET_SSIM)}"
+    )
     others = [n for n in rows if n != "clearwater" and "per_image_psnr" in rows[n]]
     if not others:
         return
     best = max(others, key=lambda n: rows[n]["psnr"])
     d = bootstrap_difference(own["per_image_psnr"], rows[best]["per_image_psnr"], groups=scenes)
     own["margin"] = {"over": best, "psnr": d.mean, "ci": [d.low, d.high], "ahead": d.above_zero}
-    print(f"  clearwater minus the next best by PSNR ({best}): {d.mean:+.3f} dB, 95% interval "
-          f"[{d.low:+.3f}, {d.high:+.3f}], ahead in {100 * d.above_zero:.1f} % of resamples")
+    print(
+        f"  clearwater minus the next best by PSNR ({best}): {d.mean:+.3f} dB, 95% interval "
+        f"[{d.low:+.3f}, {d.high:+.3f}], ahead in {100 * d.above_zero:.1f} % of resamples"
+    )
 
 
 def unpaired(set_name: str, methods: list[str], quick: bool) -> dict[str, dict]:
@@ -186,8 +206,17 @@ def unpaired(set_name: str, methods: list[str], quick: bool) -> dict[str, dict]:
                 break
             qs.append(uiqm(out))
             cs.append(uciqe(out))
-        rows[name] = {"uiqm": float(np.nanmean(qs)) if qs and not err else None, "uciqe": float(np.nanmean(cs)) if cs and not err else None, "n": len(images), "error": err}
-        print(f"  {name:24s} " + (f"error {err}" if err else f"UIQM {rows[name]['uiqm']:.4f}  UCIQE {rows[name]['uciqe']:.4f}"), flush=True)
+        rows[name] = {
+            "uiqm": float(np.nanmean(qs)) if qs and not err else None,
+            "uciqe": float(np.nanmean(cs)) if cs and not err else None,
+            "n": len(images),
+            "error": err,
+        }
+        print(
+            f"  {name:24s} "
+            + (f"error {err}" if err else f"UIQM {rows[name]['uiqm']:.4f}  UCIQE {rows[name]['uciqe']:.4f}"),
+            flush=True,
+        )
     return rows
 
 
@@ -208,9 +237,18 @@ def speed(repeats: int) -> dict[str, float]:
         cpus.append(time.process_time() - c0)
         est.append(t1 - t0)
     wall, cpu = float(np.median(walls)) * 1e3, float(np.median(cpus)) * 1e3
-    out = {"wall_ms": wall, "cpu_ms": cpu, "estimate_wall_ms": float(np.median(est)) * 1e3, "fps_wall": 1e3 / wall, "fps_cpu": 1e3 / cpu, "load": os.getloadavg()[0]}
-    print(f"  clearwater 1920x1080: {wall:.2f} ms wall ({1e3 / wall:.0f} fps), {cpu:.2f} ms CPU ({1e3 / cpu:.0f} fps); "
-          f"estimate {out['estimate_wall_ms']:.2f} ms wall; load average {out['load']:.1f} on {os.cpu_count()} cores")
+    out = {
+        "wall_ms": wall,
+        "cpu_ms": cpu,
+        "estimate_wall_ms": float(np.median(est)) * 1e3,
+        "fps_wall": 1e3 / wall,
+        "fps_cpu": 1e3 / cpu,
+        "load": os.getloadavg()[0],
+    }
+    print(
+        f"  clearwater 1920x1080: {wall:.2f} ms wall ({1e3 / wall:.0f} fps), {cpu:.2f} ms CPU ({1e3 / cpu:.0f} fps); "
+        f"estimate {out['estimate_wall_ms']:.2f} ms wall; load average {out['load']:.1f} on {os.cpu_count()} cores"
+    )
     return out
 
 
@@ -230,7 +268,9 @@ def _parse_setting(text: str) -> dict[str, float]:
         try:
             number = kinds[name].kind(value.strip())
         except ValueError:
-            raise ValueError(f"--cv setting {item!r}: {name} must be a {kinds[name].kind.__name__}, got {value.strip()!r}") from None
+            raise ValueError(
+                f"--cv setting {item!r}: {name} must be a {kinds[name].kind.__name__}, got {value.strip()!r}"
+            ) from None
         out[name] = kinds[name].check(number)
     return out
 
@@ -253,7 +293,7 @@ def cross_validate(settings: list[str], folds: int, seed: int = 0, grouped: bool
     params = [{}] + [_parse_setting(t) for t in settings]
     print(f"{TUNING} (tuning set only), clearwater settings, mean PSNR dB / SSIM:", flush=True)
     scores = {}
-    for label, prm in zip(labels, params):
+    for label, prm in zip(labels, params, strict=True):
         ps, ss = [], []
         for raw, ref in pairs:
             out = clearwater.enhance(raw, method="clearwater", **prm)
@@ -288,17 +328,30 @@ def cross_validate(settings: list[str], folds: int, seed: int = 0, grouped: bool
     kind = "scene-grouped" if grouped else "random"
     print(f"  folds ({kind}): sizes {np.bincount(fold, minlength=folds).tolist()}")
     print(f"  {folds}-fold held-out mean, defaults:            {base[0]:7.3f} dB  {base[1]:.4f}")
-    print(f"  {folds}-fold held-out mean, best of all settings: {pick[0]:7.3f} dB  {pick[1]:.4f}  (picked per fold: {pick[2]})")
-    return {"in_sample": {k: [float(v[0].mean()), float(v[1].mean())] for k, v in scores.items()},
-            "held_defaults": base[:2], "held_pick": pick[:2], "picks": pick[2], "folds": folds, "n": n,
-            "grouped": grouped}
+    print(
+        f"  {folds}-fold held-out mean, best of all settings: {pick[0]:7.3f} dB  {pick[1]:.4f}  "
+        f"(picked per fold: {pick[2]})"
+    )
+    return {
+        "in_sample": {k: [float(v[0].mean()), float(v[1].mean())] for k, v in scores.items()},
+        "held_defaults": base[:2],
+        "held_pick": pick[:2],
+        "picks": pick[2],
+        "folds": folds,
+        "n": n,
+        "grouped": grouped,
+    }
 
 
 def _table(title: str, rows: dict[str, dict], keys: tuple[str, str], missing: dict[str, str]) -> str:
     a, b = keys
     band = any("psnr_ci" in r for r in rows.values())
-    lines = [f"\n### {title}", "", f"| method | {a} |" + (" 95% interval |" if band else "") + f" {b} |",
-             "|---|---|" + ("---|" if band else "") + "---|"]
+    lines = [
+        f"\n### {title}",
+        "",
+        f"| method | {a} |" + (" 95% interval |" if band else "") + f" {b} |",
+        "|---|---|" + ("---|" if band else "") + "---|",
+    ]
     order = sorted(rows, key=lambda n: -(rows[n][a] if rows[n][a] is not None else -math.inf))
     for name in order:
         r = rows[name]
@@ -323,11 +376,19 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--speed-only", action="store_true", help="only the 1080p timing")
     ap.add_argument("--repeats", type=int, default=30, help="timing repeats")
     ap.add_argument("--json", default="", help="also write the numbers to this JSON file")
-    ap.add_argument("--cv", nargs="*", default=None, metavar="SETTING",
-                    help="cross-validate clearwater's defaults against these settings on lsui_test_sample only")
+    ap.add_argument(
+        "--cv",
+        nargs="*",
+        default=None,
+        metavar="SETTING",
+        help="cross-validate clearwater's defaults against these settings on lsui_test_sample only",
+    )
     ap.add_argument("--folds", type=int, default=4, help="folds of --cv")
-    ap.add_argument("--random-folds", action="store_true",
-                    help="--cv with random folds instead of scene-grouped ones (random folds split scenes: optimistic)")
+    ap.add_argument(
+        "--random-folds",
+        action="store_true",
+        help="--cv with random folds instead of scene-grouped ones (random folds split scenes: optimistic)",
+    )
     args = ap.parse_args(argv)
     if not DATASETS.is_dir():
         print(f"datasets not found at {DATASETS}", file=sys.stderr)
@@ -361,14 +422,23 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{s} ({role}), mean PSNR dB / SSIM:", flush=True)
             rows = paired(s, methods, args.quick)
             results["paired"][s] = rows
-            tables.append(_table(f"{s} ({role}; {next(iter(rows.values()))['n']} pairs)", rows, ("psnr", "ssim"), missing))
+            tables.append(
+                _table(f"{s} ({role}; {next(iter(rows.values()))['n']} pairs)", rows, ("psnr", "ssim"), missing)
+            )
         elif s in UNPAIRED:
             use = [m for m in methods if m in UNPAIRED_METHODS or args.methods]
             print(f"{s}, mean UIQM (funiegan) / UCIQE (matlab):", flush=True)
             rows = unpaired(s, use, args.quick)
             results["unpaired"][s] = rows
             if rows:
-                tables.append(_table(f"{s} ({next(iter(rows.values()))['n']} images)", rows, ("uiqm", "uciqe"), {k: v for k, v in missing.items() if k in UNPAIRED_METHODS}))
+                tables.append(
+                    _table(
+                        f"{s} ({next(iter(rows.values()))['n']} images)",
+                        rows,
+                        ("uiqm", "uciqe"),
+                        {k: v for k, v in missing.items() if k in UNPAIRED_METHODS},
+                    )
+                )
         else:
             print(f"unknown set {s!r}; valid: {', '.join(PAIRED + UNPAIRED)}", file=sys.stderr)
             return 2

@@ -12,8 +12,9 @@ def dask_client():
     """A ``distributed.Client`` on a LocalCluster of two single-threaded worker processes."""
     from distributed import Client, LocalCluster
 
-    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-                           silence_logs=logging.CRITICAL)
+    cluster = LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.CRITICAL
+    )
     client = Client(cluster)
     yield client
     client.close()

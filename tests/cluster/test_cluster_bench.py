@@ -14,15 +14,20 @@ from clearwater.io.image import write_image
 
 def _rows(path: Path) -> list[tuple]:
     with open(path, newline="") as fh:
-        return sorted((r["dataset"], r["image"], r["method"], r["metric"], r["value"]) for r in csv.DictReader(fh)
-                      if r["metric"] not in ("ms", "ms_per_mp"))
+        return sorted(
+            (r["dataset"], r["image"], r["method"], r["metric"], r["value"])
+            for r in csv.DictReader(fh)
+            if r["metric"] not in ("ms", "ms_per_mp")
+        )
 
 
 def test_bench_on_local_cluster_matches_local_and_resumes(tmp_path):
     data = tmp_path / "tiny"
     rng = np.random.default_rng(5)
     for k in range(3):
-        write_image(data / f"im{k}.png", (rng.integers(0, 120, (1, 1, 3)) + rng.integers(0, 120, (72, 96, 3))).astype(np.uint8))
+        write_image(
+            data / f"im{k}.png", (rng.integers(0, 120, (1, 1, 3)) + rng.integers(0, 120, (72, 96, 3))).astype(np.uint8)
+        )
     (data / "bad.png").write_text("not a png")
     args = ["bench", str(data), "--methods", "gray-world,clearwater", "--no-features"]
     local = CliRunner().invoke(app, [*args, "-o", str(tmp_path / "local")])

@@ -49,7 +49,9 @@ def test_parse_scheduler_names_the_option_and_value():
 
 def test_cli_scheduler_bad_address_exits_2_with_one_line(tmp_path):
     _images(tmp_path / "in", 1)
-    result = CliRunner().invoke(app, ["enhance", str(tmp_path / "in"), "-o", str(tmp_path / "out"), "--scheduler", "nowhere:1"])
+    result = CliRunner().invoke(
+        app, ["enhance", str(tmp_path / "in"), "-o", str(tmp_path / "out"), "--scheduler", "nowhere:1"]
+    )
     assert result.exit_code == 2
     assert "--scheduler 'nowhere:1': expected tcp://HOST:PORT" in result.output
     assert not (tmp_path / "out").exists()
@@ -60,11 +62,14 @@ def test_enhance_on_local_cluster_is_bitwise_the_local_run_and_names_the_bad_fil
     _images(src / "sub", 6)
     (src / "broken.png").write_bytes(b"\x89PNG\r\n\x1a\nnot really")
     _local(src, tmp_path / "local", "--method", "rajesh2019")
-    result = CliRunner().invoke(app, ["enhance", str(src), "-o", str(tmp_path / "cluster"), "--method", "rajesh2019",
-                                      "--scheduler", "local:2"])
+    result = CliRunner().invoke(
+        app, ["enhance", str(src), "-o", str(tmp_path / "cluster"), "--method", "rajesh2019", "--scheduler", "local:2"]
+    )
     assert result.exit_code == 1, result.output
     assert "scheduler tcp://127.0.0.1:" in result.output and "2 worker(s)" in result.output
-    local_lines = CliRunner().invoke(app, ["enhance", str(src), "-o", str(tmp_path / "local2"), "--method", "rajesh2019"]).output
+    local_lines = (
+        CliRunner().invoke(app, ["enhance", str(src), "-o", str(tmp_path / "local2"), "--method", "rajesh2019"]).output
+    )
     failed = [line for line in result.output.splitlines() if line.startswith("failed:")]
     assert failed == [line for line in local_lines.splitlines() if line.startswith("failed:")]
     assert len(failed) == 1 and "broken.png" in failed[0]
@@ -91,15 +96,47 @@ def _start_cluster(tmp_path: Path):
     """``dask scheduler`` and two ``dask worker`` processes on 127.0.0.1 (no nanny: a kill is final)."""
     info = tmp_path / "scheduler.json"
     env = dict(os.environ, DASK_DISTRIBUTED__WORKER__DAEMON="False")
-    procs = [subprocess.Popen([str(DASK), "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
-                               "--scheduler-file", str(info)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)]
+    procs = [
+        subprocess.Popen(
+            [
+                str(DASK),
+                "scheduler",
+                "--host",
+                "127.0.0.1",
+                "--port",
+                "0",
+                "--no-dashboard",
+                "--scheduler-file",
+                str(info),
+            ],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            env=env,
+        )
+    ]
     deadline = time.monotonic() + 60
     while not info.exists() and time.monotonic() < deadline:
         time.sleep(0.1)
     for _ in range(2):
-        procs.append(subprocess.Popen([str(DASK), "worker", "--scheduler-file", str(info), "--nthreads", "1", "--no-nanny",
-                                       "--host", "127.0.0.1", "--no-dashboard"],
-                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env))
+        procs.append(
+            subprocess.Popen(
+                [
+                    str(DASK),
+                    "worker",
+                    "--scheduler-file",
+                    str(info),
+                    "--nthreads",
+                    "1",
+                    "--no-nanny",
+                    "--host",
+                    "127.0.0.1",
+                    "--no-dashboard",
+                ],
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL,
+                env=env,
+            )
+        )
     address = json.loads(info.read_text())["address"]
     from distributed import Client
 
@@ -116,8 +153,24 @@ def test_worker_killed_mid_batch_loses_nothing(tmp_path):
     address, procs = _start_cluster(tmp_path)
     out = tmp_path / "out"
     try:
-        run = subprocess.Popen([sys.executable, "-m", "clearwater", "enhance", str(src), "-o", str(out), "--method", "rajesh2019",
-                                "--scheduler", address], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        run = subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "clearwater",
+                "enhance",
+                str(src),
+                "-o",
+                str(out),
+                "--method",
+                "rajesh2019",
+                "--scheduler",
+                address,
+            ],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+        )
         deadline = time.monotonic() + 120
         while time.monotonic() < deadline and len(list(out.glob("img*"))) < 4:
             time.sleep(0.02)
@@ -142,9 +195,25 @@ def test_ctrl_c_cancels_the_run_and_leaves_no_partial_file(tmp_path):
     n = 24
     _images(src, n, h=540, w=960)
     out = tmp_path / "out"
-    run = subprocess.Popen([sys.executable, "-m", "clearwater", "enhance", str(src), "-o", str(out), "--method", "rajesh2019",
-                            "--scheduler", "local:2"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                           start_new_session=True)
+    run = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "clearwater",
+            "enhance",
+            str(src),
+            "-o",
+            str(out),
+            "--method",
+            "rajesh2019",
+            "--scheduler",
+            "local:2",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        start_new_session=True,
+    )
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and len(list(out.glob("img*"))) < 3:
         time.sleep(0.02)

@@ -33,8 +33,16 @@ def _kernel_inputs(frame: np.ndarray):
     stats = cw._checked_stats(METHOD.estimate(frame, **params))
     low, span = cw._span(stats["low"], stats["high"])
     matrix = (1.0 - params["mix"]) * cw.saturation_matrix(saturation=params["saturation"])
-    coef = np.concatenate([stats["compensation"], low, 1.0 / span, [params["midtone"], params["contrast"]],
-                           matrix.ravel(), [params["mix"]]]).astype(np.float32)
+    coef = np.concatenate(
+        [
+            stats["compensation"],
+            low,
+            1.0 / span,
+            [params["midtone"], params["contrast"]],
+            matrix.ravel(),
+            [params["mix"]],
+        ]
+    ).astype(np.float32)
     gain = np.ascontiguousarray(stats["lamp_gain"])
     assert np.any(gain != 1.0), "the fixture must exercise the lamp gain"
     return gain, coef
@@ -48,7 +56,7 @@ def test_kernel_on_bands_of_rows_equals_the_kernel_on_the_whole_frame(edges):
     whole = np.empty_like(frame)
     render_kernel(frame.reshape(h, w * 3), whole.reshape(h, w * 3), gain, True, coef, 0, h)
     banded = np.zeros_like(frame)
-    for a, b in zip(edges[:-1], edges[1:]):
+    for a, b in zip(edges[:-1], edges[1:], strict=True):
         render_kernel(frame[a:b].reshape(b - a, w * 3), banded[a:b].reshape(b - a, w * 3), gain, True, coef, a, h)
     np.testing.assert_array_equal(banded, whole)
 
@@ -76,14 +84,23 @@ def _small_plain(x: np.ndarray, stats_size: int) -> np.ndarray:
     return x
 
 
-@pytest.mark.parametrize("params", [{}, {"lamp": 1.0}, {"stats_size": 64}, {"stats_size": 600}, {"red": 2.5, "blue": 1.0}])
+@pytest.mark.parametrize(
+    "params", [{}, {"lamp": 1.0}, {"stats_size": 64}, {"stats_size": 600}, {"red": 2.5, "blue": 1.0}]
+)
 def test_estimate_equals_the_plain_numpy_and_opencv_computation_bitwise(params):
     frame = _lamp_frame(541, 963)
     p = METHOD.resolve(params)
     fast = METHOD.estimate(frame, **p)
     small = _small_plain(frame, p["stats_size"]).astype(np.float64) * (1.0 / 255.0)
-    plain = cw._stats_from_small(small, red=p["red"], blue=p["blue"], low_percent=p["low_percent"],
-                                 high_percent=p["high_percent"], lamp=p["lamp"], plain=True)
+    plain = cw._stats_from_small(
+        small,
+        red=p["red"],
+        blue=p["blue"],
+        low_percent=p["low_percent"],
+        high_percent=p["high_percent"],
+        lamp=p["lamp"],
+        plain=True,
+    )
     assert fast.keys() == plain.keys()
     for key in plain:
         np.testing.assert_array_equal(fast[key], plain[key], err_msg=key)

@@ -112,7 +112,10 @@ def test_red_compensation_raises_the_red_mean_of_a_cast_image():
     out_on = clearwater.enhance(img, red=1.2).astype(np.float64)
     out_off = clearwater.enhance(img, red=0.0).astype(np.float64)
     # with compensation the stretched red channel is brought from green, not noise alone
-    assert np.corrcoef(out_on[..., 0].ravel(), img[..., 1].ravel())[0, 1] > np.corrcoef(out_off[..., 0].ravel(), img[..., 1].ravel())[0, 1]
+    assert (
+        np.corrcoef(out_on[..., 0].ravel(), img[..., 1].ravel())[0, 1]
+        > np.corrcoef(out_off[..., 0].ravel(), img[..., 1].ravel())[0, 1]
+    )
 
 
 def test_lamp_compensation_engages_on_a_lamp_lit_frame_only():

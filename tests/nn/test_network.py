@@ -49,7 +49,7 @@ def test_compiled_convolutions_match_the_float64_forward_pass():
     feats = features(thumb)
     plain = forward(weights, thumb, feats)
     fast = forward(weights, thumb, feats, fast=True)
-    for a, b in zip(plain, fast):
+    for a, b in zip(plain, fast, strict=True):
         np.testing.assert_allclose(b, a, rtol=1e-4, atol=1e-5)
 
 

@@ -60,7 +60,10 @@ def _bad_files(tmp_path):
     with open(tmp_path / "nan.npz", "wb") as fh:
         np.savez(fh, **nan, **{"meta.json": np.array(json.dumps({"format": FORMAT}))})
     with zipfile.ZipFile(tmp_path / "pickled.npz", "w") as z:
-        z.writestr("conv0.weight.npy", b"\x93NUMPY\x01\x00v\x00{'descr': '|O', 'fortran_order': False, 'shape': (1,), }" + b" " * 52 + b"\n")
+        z.writestr(
+            "conv0.weight.npy",
+            b"\x93NUMPY\x01\x00v\x00{'descr': '|O', 'fortran_order': False, 'shape': (1,), }" + b" " * 52 + b"\n",
+        )
     (tmp_path / "folder.npz").mkdir()
     return {
         "truncated": "not a readable .npz",
@@ -98,8 +101,23 @@ def test_cli_names_a_bad_weights_file_in_one_line(tmp_path):
     bad.write_bytes(b"\x00" * 100)
     image = tmp_path / "in.png"
     clearwater.write_image(image, np.full((16, 16, 3), 90, np.uint8))
-    res = subprocess.run([sys.executable, "-m", "clearwater", "enhance", str(image), "-o", str(tmp_path / "out"),
-                          "--method", "clearwater-net", "--set", f"model={bad}"], capture_output=True, text=True)
+    res = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "clearwater",
+            "enhance",
+            str(image),
+            "-o",
+            str(tmp_path / "out"),
+            "--method",
+            "clearwater-net",
+            "--set",
+            f"model={bad}",
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert res.returncode != 0
     lines = [line for line in res.stderr.splitlines() if line.strip()]
     assert len(lines) == 1 and "bad.npz" in lines[0] and "Traceback" not in res.stderr, res.stderr

@@ -58,9 +58,32 @@ def test_training_learns_a_cast_and_the_cli_reports_the_held_out_split(tmp_path)
     out = tmp_path / "model.npz"
     manifest = tmp_path / "manifest.json"
     res = subprocess.run(
-        [sys.executable, "-m", "clearwater", "train", str(pairs), "-o", str(out), "--epochs", "12", "--size", "32",
-         "--crop", "32", "--renders", "0", "--val-fraction", "0.25", "--seed", "0", "--manifest", str(manifest)],
-        capture_output=True, text=True, timeout=120,
+        [
+            sys.executable,
+            "-m",
+            "clearwater",
+            "train",
+            str(pairs),
+            "-o",
+            str(out),
+            "--epochs",
+            "12",
+            "--size",
+            "32",
+            "--crop",
+            "32",
+            "--renders",
+            "0",
+            "--val-fraction",
+            "0.25",
+            "--seed",
+            "0",
+            "--manifest",
+            str(manifest),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
     )
     assert res.returncode == 0, res.stderr
     row = re.search(r"pairs\s+│\s+(\d+)\s+│\s+([\d.]+)\s+│\s+([\d.]+)", res.stdout)
@@ -87,6 +110,9 @@ def test_fine_tuning_starts_from_the_given_weights(tmp_path):
 
 
 def test_train_cli_refuses_a_missing_folder_in_one_line(tmp_path):
-    res = subprocess.run([sys.executable, "-m", "clearwater", "train", str(tmp_path / "nope"), "-o",
-                          str(tmp_path / "m.npz")], capture_output=True, text=True)
+    res = subprocess.run(
+        [sys.executable, "-m", "clearwater", "train", str(tmp_path / "nope"), "-o", str(tmp_path / "m.npz")],
+        capture_output=True,
+        text=True,
+    )
     assert res.returncode == 2 and "nope: not a folder of pairs" in res.stderr and "Traceback" not in res.stderr

@@ -18,10 +18,10 @@ import math
 import os
 import tempfile
 import time
+from collections.abc import Callable, Iterable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Iterable
 
 import cv2
 import numpy as np
@@ -58,7 +58,9 @@ class Job:
 
     def key(self, settings: RunSettings) -> Path:
         stem = self.item.name.replace(os.sep, "__")
-        tag = hashlib.sha1(repr((settings.resize, settings.uiqm_variant, settings.uciqe_variant, settings.features)).encode()).hexdigest()[:8]
+        tag = hashlib.sha1(
+            repr((settings.resize, settings.uiqm_variant, settings.uciqe_variant, settings.features)).encode()
+        ).hexdigest()[:8]
         return settings.outdir / "cache" / tag / self.dataset / self.method / f"{stem}.json"
 
 
@@ -134,7 +136,10 @@ def run_one(job: Job, settings: RunSettings) -> dict:
         t0 = time.perf_counter()
         out = enhance(raw, method=job.method)
         ms = (time.perf_counter() - t0) * 1000.0
-    metrics = {k: _clean(v) for k, v in score(out, ref, uiqm_variant=settings.uiqm_variant, uciqe_variant=settings.uciqe_variant).items()}
+    metrics = {
+        k: _clean(v)
+        for k, v in score(out, ref, uiqm_variant=settings.uiqm_variant, uciqe_variant=settings.uciqe_variant).items()
+    }
     notes.extend(metrics.pop("notes", None) or [])
     if ms is not None:
         metrics["ms"] = ms
@@ -184,8 +189,14 @@ def _run_cached(job: Job, settings: RunSettings) -> tuple[dict | None, str | Non
     return record, None
 
 
-def run_jobs(jobs: list[Job], settings: RunSettings, *, workers: int = 1, progress: Callable[[Job], None] | None = None,
-             client=None) -> tuple[list[dict], list[str]]:
+def run_jobs(
+    jobs: list[Job],
+    settings: RunSettings,
+    *,
+    workers: int = 1,
+    progress: Callable[[Job], None] | None = None,
+    client=None,
+) -> tuple[list[dict], list[str]]:
     """Run what is not cached yet; return every record and the failures ('file [method]: why').
 
     With a ``distributed.Client``, each record is a task on its cluster (``workers`` is

@@ -5,7 +5,6 @@ from __future__ import annotations
 import signal
 import threading
 from pathlib import Path
-from typing import List, Optional
 
 import typer
 from rich.markup import escape
@@ -43,12 +42,14 @@ class _Bar:
 def _on_cluster(scheduler: str, input: Path, output: Path, plan: dict[str, str], **options):
     """The bag's one image topic enhanced on Dask, a window of bag time a task."""
     if len(plan) != 1:
-        raise ValueError(f"--scheduler enhances one image topic a run; this bag has {len(plan)} "
-                         f"({', '.join(plan)}): choose one with --topic")
+        raise ValueError(
+            f"--scheduler enhances one image topic a run; this bag has {len(plan)} "
+            f"({', '.join(plan)}): choose one with --topic"
+        )
     from ..cluster.bag import process_bag_on_cluster
     from ..cluster.cli import cluster_client
 
-    (topic, out_topic), = plan.items()
+    ((topic, out_topic),) = plan.items()
     with cluster_client(scheduler, console) as client:
         return process_bag_on_cluster(client, input, output, topic=topic, out_topic=out_topic, **options)
 
@@ -56,13 +57,25 @@ def _on_cluster(scheduler: str, input: Path, output: Path, plan: dict[str, str],
 def bag(
     input: Path = typer.Argument(..., metavar="INPUT", help="ROS 1 .bag file or ROS 2 bag folder (sqlite3 or mcap)."),
     output: Path = typer.Argument(..., metavar="OUTPUT", help="Output bag of the same kind; must not exist."),
-    topic: List[str] = typer.Option([], "--topic", help="Image topic to enhance (repeatable; default: every Image and CompressedImage topic)."),
-    out_topic: Optional[str] = typer.Option(None, "--out-topic", help="Enhanced topic for a single --topic (default: image_raw -> image_enhanced, X -> X_enhanced)."),
+    topic: list[str] = typer.Option(
+        [], "--topic", help="Image topic to enhance (repeatable; default: every Image and CompressedImage topic)."
+    ),
+    out_topic: str | None = typer.Option(
+        None,
+        "--out-topic",
+        help="Enhanced topic for a single --topic (default: image_raw -> image_enhanced, X -> X_enhanced).",
+    ),
     method: str = typer.Option(DEFAULT_METHOD, "--method", help="Enhancement method (see `clearwater methods`)."),
-    set_: List[str] = typer.Option([], "--set", help="A method parameter, KEY=VALUE (repeatable)."),
-    smoothing: bool = typer.Option(True, "--smoothing/--no-smoothing", help="Smooth the method's statistics over time."),
+    set_: list[str] = typer.Option([], "--set", help="A method parameter, KEY=VALUE (repeatable)."),
+    smoothing: bool = typer.Option(
+        True, "--smoothing/--no-smoothing", help="Smooth the method's statistics over time."
+    ),
     time_constant: float = typer.Option(1.0, "--time-constant", help="Smoothing time constant in seconds."),
-    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Run on Dask, a window of bag time a task (one image topic): tcp://HOST:PORT or local:N."),
+    scheduler: str | None = typer.Option(
+        None,
+        "--scheduler",
+        help="Run on Dask, a window of bag time a task (one image topic): tcp://HOST:PORT or local:N.",
+    ),
 ) -> None:
     """Copy a bag with every message unchanged and add an enhanced topic beside each image topic."""
     from ..io.bag import BagError, bag_topics, process_bag, remove_stale_partials
@@ -72,7 +85,7 @@ def bag(
     try:
         params = get_method(method).parse_overrides(set_)
     except ValueError as exc:
-        raise fail(str(exc))
+        raise fail(str(exc)) from None
     main = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGTERM, _interrupt) if main else None  # a kill removes the partial output too
     try:
@@ -88,11 +101,29 @@ def bag(
         bar = _Bar(f"{len(plan)} topic{'s' if len(plan) != 1 else ''}")
         try:
             if scheduler is None:
-                summary = process_bag(input, output, topics=list(plan), out_topic=out_topic, method=method,
-                                      params=params, smoothing=smoothing, time_constant=time_constant, progress=bar)
+                summary = process_bag(
+                    input,
+                    output,
+                    topics=list(plan),
+                    out_topic=out_topic,
+                    method=method,
+                    params=params,
+                    smoothing=smoothing,
+                    time_constant=time_constant,
+                    progress=bar,
+                )
             else:
-                summary = _on_cluster(scheduler, input, output, plan, method=method, params=params,
-                                      smoothing=smoothing, time_constant=time_constant, progress=bar)
+                summary = _on_cluster(
+                    scheduler,
+                    input,
+                    output,
+                    plan,
+                    method=method,
+                    params=params,
+                    smoothing=smoothing,
+                    time_constant=time_constant,
+                    progress=bar,
+                )
         except (BagError, FileExistsError, ValueError) as exc:
             bar.stop()  # the bar's last state first, then the error under it
             raise fail(str(exc)) from None
@@ -107,8 +138,10 @@ def bag(
     for t in summary.topics:
         note = f" ({t.frames_malformed} malformed skipped)" if t.frames_malformed else ""
         parts.append(f"{t.frames_enhanced} frames on {t.out_topic}{note}")
-    console.print(f"wrote {escape(str(summary.output))}: {summary.messages_copied} messages copied, "
-                  f"{', '.join(parts)}", highlight=False)
+    console.print(
+        f"wrote {escape(str(summary.output))}: {summary.messages_copied} messages copied, {', '.join(parts)}",
+        highlight=False,
+    )
 
 
 def register(app: typer.Typer) -> None:

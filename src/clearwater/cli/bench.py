@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
-from typing import List, Optional
 
 import typer
 from rich.console import Console
@@ -20,16 +19,33 @@ def register(app: typer.Typer) -> None:
 
     @app.command("bench")
     def bench_cmd(
-        datasets: List[Path] = typer.Argument(..., metavar="DATASET", help="Dataset folders (images, raw/+reference/, UIEB, LSUI or EUVP layouts) or video files (consecutive frames are sampled)."),
+        datasets: list[Path] = typer.Argument(
+            ...,
+            metavar="DATASET",
+            help="Dataset folders (images, raw/+reference/, UIEB, LSUI or EUVP layouts) or video files "
+            "(consecutive frames are sampled).",
+        ),
         outdir: Path = typer.Option(..., "-o", "--output", help="Folder for results, tables, images and report.html."),
         methods: str = typer.Option("all", "--methods", "-m", help="Comma-separated method names, or 'all'."),
-        reference: Optional[Path] = typer.Option(None, "--reference", help="Reference folder (paired by file stem) for the datasets."),
-        resize: Optional[str] = typer.Option(None, "--resize", help="Resize every image to WxH before enhancing and scoring."),
+        reference: Path | None = typer.Option(
+            None, "--reference", help="Reference folder (paired by file stem) for the datasets."
+        ),
+        resize: str | None = typer.Option(
+            None, "--resize", help="Resize every image to WxH before enhancing and scoring."
+        ),
         workers: int = typer.Option(1, "--workers", "-j", min=1, help="Parallel worker processes."),
-        uiqm_variant: str = typer.Option("funiegan", "--uiqm-variant", help=f"UIQM variant: one of {', '.join(UIQM_VARIANTS)}."),
-        uciqe_variant: str = typer.Option("matlab", "--uciqe-variant", help=f"UCIQE variant: one of {', '.join(UCIQE_VARIANTS)}."),
-        features: bool = typer.Option(True, "--features/--no-features", help="Count ORB/SIFT homography inliers (navigation proxy)."),
-        scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Run on Dask, a record a task: tcp://HOST:PORT or local:N."),
+        uiqm_variant: str = typer.Option(
+            "funiegan", "--uiqm-variant", help=f"UIQM variant: one of {', '.join(UIQM_VARIANTS)}."
+        ),
+        uciqe_variant: str = typer.Option(
+            "matlab", "--uciqe-variant", help=f"UCIQE variant: one of {', '.join(UCIQE_VARIANTS)}."
+        ),
+        features: bool = typer.Option(
+            True, "--features/--no-features", help="Count ORB/SIFT homography inliers (navigation proxy)."
+        ),
+        scheduler: str | None = typer.Option(
+            None, "--scheduler", help="Run on Dask, a record a task: tcp://HOST:PORT or local:N."
+        ),
     ) -> None:
         """Run methods over datasets and write results.csv, summary.csv, the thesis tables and report.html."""
         from ..bench.datasets import VIDEO_SUFFIXES, find_dataset, video_dataset
@@ -43,18 +59,23 @@ def register(app: typer.Typer) -> None:
         names = method_names() if methods.strip() == "all" else [m.strip() for m in methods.split(",") if m.strip()]
         if not names:
             raise fail(f"--methods: no method named in {methods!r}; give names separated by commas, or 'all'")
-        for option, value, valid in (("--uiqm-variant", uiqm_variant, UIQM_VARIANTS), ("--uciqe-variant", uciqe_variant, UCIQE_VARIANTS)):
+        for option, value, valid in (
+            ("--uiqm-variant", uiqm_variant, UIQM_VARIANTS),
+            ("--uciqe-variant", uciqe_variant, UCIQE_VARIANTS),
+        ):
             if value not in valid:
                 raise fail(f"{option}: expected one of {', '.join(valid)}, got {value!r}")
         try:
             for n in names:
                 get_method(n)
             found = [
-                video_dataset(d, outdir / "frames" / d.stem) if d.suffix.lower() in VIDEO_SUFFIXES else find_dataset(d, reference=reference)
+                video_dataset(d, outdir / "frames" / d.stem)
+                if d.suffix.lower() in VIDEO_SUFFIXES
+                else find_dataset(d, reference=reference)
                 for d in datasets
             ]
         except (ValueError, FileNotFoundError) as exc:
-            raise fail(str(exc))
+            raise fail(str(exc)) from None
         seen = {}
         for ds in found:  # two folders both called "raw" must not share a cache
             if ds.name in seen:
@@ -66,13 +87,21 @@ def register(app: typer.Typer) -> None:
             if outdir.resolve() == ds.root.resolve() or ds.root.resolve() in outdir.resolve().parents:
                 raise fail(f"-o {outdir} lies inside the dataset {ds.root}; choose a folder outside the data")
         outdir.mkdir(parents=True, exist_ok=True)
-        settings = RunSettings(outdir=outdir, resize=size, uiqm_variant=uiqm_variant, uciqe_variant=uciqe_variant, features=features)
+        settings = RunSettings(
+            outdir=outdir, resize=size, uiqm_variant=uiqm_variant, uciqe_variant=uciqe_variant, features=features
+        )
         jobs = make_jobs(found, names)
         err = Console(stderr=True, soft_wrap=True)
         t0 = time.perf_counter()
         with Progress(
-            TextColumn("[bold]bench[/]"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.description}"),
-            TimeElapsedColumn(), TimeRemainingColumn(), console=err, transient=False,
+            TextColumn("[bold]bench[/]"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TextColumn("{task.description}"),
+            TimeElapsedColumn(),
+            TimeRemainingColumn(),
+            console=err,
+            transient=False,
         ) as bar:
             task = bar.add_task("", total=len(jobs))
 
@@ -90,8 +119,16 @@ def register(app: typer.Typer) -> None:
         rows = tidy_rows(records)
         summary = summarise(rows)
         write_csv(outdir / "results.csv", rows, ["dataset", "image", "method", "metric", "value"])
-        write_csv(outdir / "summary.csv", summary, ["dataset", "method", "metric", "mean", "std", "median", "count", "left_out"])
-        titles = {"timing": "Timing (thesis Table 7.x)", "quality_originals": "Quality of the original images", "quality_enhanced": "Quality of the enhanced images"}
+        write_csv(
+            outdir / "summary.csv",
+            summary,
+            ["dataset", "method", "metric", "mean", "std", "median", "count", "left_out"],
+        )
+        titles = {
+            "timing": "Timing (thesis Table 7.x)",
+            "quality_originals": "Quality of the original images",
+            "quality_enhanced": "Quality of the enhanced images",
+        }
         for key, (trows, cols) in thesis_tables(summary).items():
             write_csv(outdir / f"{key}.csv", trows, cols)
             write_markdown(outdir / f"{key}.md", titles[key], trows, cols)
@@ -103,7 +140,9 @@ def register(app: typer.Typer) -> None:
         table.add_column("ms / image", justify="right")
         table.add_column("ms / MP", justify="right")
         for trow in thesis_tables(summary)["timing"][0]:
-            table.add_row(trow["dataset"], trow["method"], f"{trow['ms_per_image']:.1f}", f"{(trow['ms_per_megapixel'] or 0):.1f}")
+            table.add_row(
+                trow["dataset"], trow["method"], f"{trow['ms_per_image']:.1f}", f"{(trow['ms_per_megapixel'] or 0):.1f}"
+            )
         Console().print(table)
         typer.echo(f"report: {report.resolve()}")
         if failures:

@@ -23,9 +23,10 @@ import re
 import sys
 import threading
 import time
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Iterator, Optional
+from typing import Any
 
 import typer
 from rich.console import Console
@@ -37,6 +38,7 @@ from ..io.image import DEFAULT_MAX_PIXELS, IMAGE_SUFFIXES, ImageReadError, read_
 from ..methods import get_method
 from ..methods.peak_memory import peak_bytes
 from ._common import check_output_folder, why_not_regular
+
 console = Console(stderr=True, soft_wrap=True)
 
 
@@ -123,12 +125,26 @@ def plan_jobs(inputs: list[Path], outdir: Path, skipped: list[str] | None = None
 
 
 #: Errors of the output folder as a whole: every file after would fail the same way.
-_DISK_ERRORS = {errno.ENOSPC: "no space left on device", errno.EDQUOT: "disk quota exceeded", errno.EROFS: "read-only file system"}
+_DISK_ERRORS = {
+    errno.ENOSPC: "no space left on device",
+    errno.EDQUOT: "disk quota exceeded",
+    errno.EROFS: "read-only file system",
+}
 #: After Ctrl-C, how long the files in hand may take to finish before they are dropped.
 INTERRUPT_GRACE_S = 0.5
 #: ``--max-memory`` suffixes: decimal (k, M, G, T) and binary (KiB ... TiB) units.
-_SIZE_UNITS = {"": 1, "b": 1, "k": 10**3, "m": 10**6, "g": 10**9, "t": 10**12,
-               "ki": 2**10, "mi": 2**20, "gi": 2**30, "ti": 2**40}
+_SIZE_UNITS = {
+    "": 1,
+    "b": 1,
+    "k": 10**3,
+    "m": 10**6,
+    "g": 10**9,
+    "t": 10**12,
+    "ki": 2**10,
+    "mi": 2**20,
+    "gi": 2**30,
+    "ti": 2**40,
+}
 
 
 def parse_memory(text: str) -> int:
@@ -222,7 +238,9 @@ def _process_task(job: Job, cfg: Settings) -> list[str]:
     return _process(job, cfg, _WriteGate())
 
 
-def _run_workers(todo: list[Job], workers: int, work: Callable[[Job], Any], results: queue.Queue, stop: threading.Event) -> list[threading.Thread]:
+def _run_workers(
+    todo: list[Job], workers: int, work: Callable[[Job], Any], results: queue.Queue, stop: threading.Event
+) -> list[threading.Thread]:
     """Start ``workers`` daemon threads that each take the next job when free, until
     ``stop``; each puts ``(job, kind, value)`` on ``results``. Daemon threads, so that
     Ctrl-C need not wait for the files in hand."""
@@ -256,7 +274,7 @@ def _reason(job: Job, exc: BaseException) -> str:
     if isinstance(exc, OSError) and exc.strerror:  # the OS's words, and which file (often the output)
         reason = f"{exc.strerror} ({exc.filename})" if exc.filename else exc.strerror
     prefix = f"{job.source}: "
-    return reason[len(prefix):] if reason.startswith(prefix) else reason
+    return reason[len(prefix) :] if reason.startswith(prefix) else reason
 
 
 def register(app: typer.Typer) -> None:
@@ -264,22 +282,28 @@ def register(app: typer.Typer) -> None:
 
     @app.command("enhance")
     def enhance_cmd(
-        inputs: list[Path] = typer.Argument(..., metavar="INPUT", help="Image files and/or folders (searched recursively)."),
+        inputs: list[Path] = typer.Argument(
+            ..., metavar="INPUT", help="Image files and/or folders (searched recursively)."
+        ),
         output: Path = typer.Option(..., "-o", "--output", help="Output folder (mirrors the input folders)."),
         method: str = typer.Option(DEFAULT_METHOD, "--method", "-m", help="Method name (see `clearwater methods`)."),
-        settings: Optional[list[str]] = typer.Option(None, "--set", help="Method parameter KEY=VALUE (repeatable)."),
+        settings: list[str] | None = typer.Option(None, "--set", help="Method parameter KEY=VALUE (repeatable)."),
         overwrite: bool = typer.Option(False, "--overwrite", help="Replace outputs that exist."),
         workers: int = typer.Option(1, "--workers", "-j", help="Files processed in parallel (threads)."),
         max_pixels: int = typer.Option(DEFAULT_MAX_PIXELS, "--max-pixels", help="Refuse images larger than this."),
-        max_memory: Optional[str] = typer.Option(
-            None, "--max-memory", help="Refuse an image whose estimated peak memory is over this (e.g. 8G); "
-            "shared by the workers. Default: half the RAM."
+        max_memory: str | None = typer.Option(
+            None,
+            "--max-memory",
+            help="Refuse an image whose estimated peak memory is over this (e.g. 8G); "
+            "shared by the workers. Default: half the RAM.",
         ),
         allow_corrupt: bool = typer.Option(
             False, "--allow-corrupt", help="Enhance JPEGs whose data libjpeg reports as corrupt (filled in)."
         ),
-        scheduler: Optional[str] = typer.Option(
-            None, "--scheduler", help="Run on Dask: tcp://HOST:PORT (a running scheduler) or local:N (N worker processes)."
+        scheduler: str | None = typer.Option(
+            None,
+            "--scheduler",
+            help="Run on Dask: tcp://HOST:PORT (a running scheduler) or local:N (N worker processes).",
         ),
     ) -> None:
         """Enhance image files and folders into OUTDIR, keeping format, bit depth and alpha."""

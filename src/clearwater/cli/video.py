@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-from functools import partial
-from pathlib import Path
-
 import signal
 import threading
+from functools import partial
+from pathlib import Path
 
 import typer
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TaskProgressColumn, TextColumn, TimeRemainingColumn
@@ -36,8 +35,22 @@ def _check_method(name: str) -> str:
     return name
 
 
-def _run_video(source, output, method, params, no_smoothing, time_constant, codec, crf, preset,
-               side_by_side, overwrite, total, columns, runner=None) -> None:
+def _run_video(
+    source,
+    output,
+    method,
+    params,
+    no_smoothing,
+    time_constant,
+    codec,
+    crf,
+    preset,
+    side_by_side,
+    overwrite,
+    total,
+    columns,
+    runner=None,
+) -> None:
     """Run enhance_video (or ``runner``, with its arguments) under a progress bar and print the result."""
     from ..io.video import VideoError
     from ..stream.transcode import enhance_video
@@ -84,17 +97,31 @@ def register(app: typer.Typer) -> None:
     @app.command("video")
     def video_cmd(
         source: Path = typer.Argument(..., help="Input video file (anything FFmpeg reads)."),
-        output: Path = typer.Option(..., "-o", "--output", help="Output video; the suffix picks the container (.mp4, .mkv, .webm...)."),
-        method: str = typer.Option(DEFAULT_METHOD, "--method", "-m", callback=_check_method, help="Method name (see `clearwater methods`)."),
+        output: Path = typer.Option(
+            ..., "-o", "--output", help="Output video; the suffix picks the container (.mp4, .mkv, .webm...)."
+        ),
+        method: str = typer.Option(
+            DEFAULT_METHOD, "--method", "-m", callback=_check_method, help="Method name (see `clearwater methods`)."
+        ),
         sets: list[str] = typer.Option([], "--set", help="Method parameter KEY=VALUE (repeatable)."),
-        codec: str = typer.Option("libx264", "--codec", help="FFmpeg encoder (libx264, libx265, libvpx-vp9, mpeg4...)."),
-        crf: int | None = typer.Option(None, "--crf", help="Constant rate factor (x264 default here 20; lower is better quality)."),
-        preset: str = typer.Option(DEFAULT_PRESET, "--preset", help="x264/x265 speed preset (superfast: a third of the size, slower)."),
+        codec: str = typer.Option(
+            "libx264", "--codec", help="FFmpeg encoder (libx264, libx265, libvpx-vp9, mpeg4...)."
+        ),
+        crf: int | None = typer.Option(
+            None, "--crf", help="Constant rate factor (x264 default here 20; lower is better quality)."
+        ),
+        preset: str = typer.Option(
+            DEFAULT_PRESET, "--preset", help="x264/x265 speed preset (superfast: a third of the size, slower)."
+        ),
         side_by_side: bool = typer.Option(False, "--side-by-side", help="Raw on the left, enhanced on the right."),
-        no_smoothing: bool = typer.Option(False, "--no-smoothing", help="Each frame with its own statistics (flickers)."),
+        no_smoothing: bool = typer.Option(
+            False, "--no-smoothing", help="Each frame with its own statistics (flickers)."
+        ),
         time_constant: float = typer.Option(1.0, "--time-constant", help="Smoothing time constant in seconds."),
         overwrite: bool = typer.Option(False, "--overwrite", help="Replace OUTPUT if it exists."),
-        scheduler: str | None = typer.Option(None, "--scheduler", help="Run on Dask, a segment a task: tcp://HOST:PORT or local:N."),
+        scheduler: str | None = typer.Option(
+            None, "--scheduler", help="Run on Dask, a segment a task: tcp://HOST:PORT or local:N."
+        ),
     ) -> None:
         """Enhance a video: keeps frame rate, timestamps and audio; prints the flicker at the end."""
         from ..io.video import VideoError, probe
@@ -123,21 +150,57 @@ def register(app: typer.Typer) -> None:
                 from ..cluster.video import enhance_video_on_cluster
 
                 with cluster_client(scheduler, console) as client:
-                    _run_video(source, output, method, params, no_smoothing, time_constant, codec, crf, preset,
-                               side_by_side, overwrite, total, columns, partial(enhance_video_on_cluster, client))
+                    _run_video(
+                        source,
+                        output,
+                        method,
+                        params,
+                        no_smoothing,
+                        time_constant,
+                        codec,
+                        crf,
+                        preset,
+                        side_by_side,
+                        overwrite,
+                        total,
+                        columns,
+                        partial(enhance_video_on_cluster, client),
+                    )
             else:
-                _run_video(source, output, method, params, no_smoothing, time_constant, codec, crf, preset,
-                           side_by_side, overwrite, total, columns)
+                _run_video(
+                    source,
+                    output,
+                    method,
+                    params,
+                    no_smoothing,
+                    time_constant,
+                    codec,
+                    crf,
+                    preset,
+                    side_by_side,
+                    overwrite,
+                    total,
+                    columns,
+                )
         finally:
             if main:
                 signal.signal(signal.SIGTERM, previous)
 
     @app.command("live")
     def live_cmd(
-        source: str = typer.Option(..., "--source", help="Camera index (0, 1...), a video file (played at its own rate) or a stream URL."),
+        source: str = typer.Option(
+            ..., "--source", help="Camera index (0, 1...), a video file (played at its own rate) or a stream URL."
+        ),
         serve: str = typer.Option("127.0.0.1:8080", "--serve", help="HOST:PORT for the page (localhost by default)."),
-        allow_host: list[str] = typer.Option([], "--allow-host", help="Another name the page may be reached by, NAME or NAME:PORT (repeatable; the bound address and localhost always are)."),
-        method: str = typer.Option(DEFAULT_METHOD, "--method", "-m", callback=_check_method, help="Method name (see `clearwater methods`)."),
+        allow_host: list[str] = typer.Option(
+            [],
+            "--allow-host",
+            help="Another name the page may be reached by, NAME or NAME:PORT "
+            "(repeatable; the bound address and localhost always are).",
+        ),
+        method: str = typer.Option(
+            DEFAULT_METHOD, "--method", "-m", callback=_check_method, help="Method name (see `clearwater methods`)."
+        ),
         sets: list[str] = typer.Option([], "--set", help="Method parameter KEY=VALUE (repeatable)."),
         no_smoothing: bool = typer.Option(False, "--no-smoothing", help="Each frame with its own statistics."),
         time_constant: float = typer.Option(1.0, "--time-constant", help="Smoothing time constant in seconds."),
@@ -147,7 +210,7 @@ def register(app: typer.Typer) -> None:
         """Enhance a live source and serve the raw and enhanced views with live figures."""
         import time
 
-        from ..stream.live import LiveEnhancer, SourceError, parse_allow_host, parse_address, serve_live
+        from ..stream.live import LiveEnhancer, SourceError, parse_address, parse_allow_host, serve_live
 
         params = _method_and_params(method, sets)
         try:
@@ -160,8 +223,9 @@ def register(app: typer.Typer) -> None:
             except ValueError as exc:
                 raise typer.BadParameter(str(exc), param_hint="--allow-host") from None
         try:
-            live = LiveEnhancer(source, method=method, params=params, smoothing=not no_smoothing,
-                                time_constant=time_constant, loop=loop)
+            live = LiveEnhancer(
+                source, method=method, params=params, smoothing=not no_smoothing, time_constant=time_constant, loop=loop
+            )
         except (SourceError, ValueError) as exc:
             raise fail(str(exc)) from None
         try:
@@ -169,7 +233,9 @@ def register(app: typer.Typer) -> None:
         except OSError as exc:
             live.stop()
             raise fail(f"--serve {serve}: cannot listen ({exc.strerror or exc})") from None
-        console.print(f"serving [bold]{server.url}[/] (raw and enhanced views, figures at {server.url}stats.json); Ctrl-C stops")
+        console.print(
+            f"serving [bold]{server.url}[/] (raw and enhanced views, figures at {server.url}stats.json); Ctrl-C stops"
+        )
         start = time.monotonic()
         try:
             while not live.stopped and (duration <= 0 or time.monotonic() - start < duration):

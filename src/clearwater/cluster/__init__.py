@@ -15,5 +15,13 @@ from .images import EnhanceSummary, enhance_files
 from .tasks import Batch, TaskError
 from .video import enhance_video_on_cluster
 
-__all__ = ["open_client", "parse_scheduler", "enhance_files", "EnhanceSummary", "enhance_video_on_cluster",
-           "process_bag_on_cluster", "Batch", "TaskError"]
+__all__ = [
+    "open_client",
+    "parse_scheduler",
+    "enhance_files",
+    "EnhanceSummary",
+    "enhance_video_on_cluster",
+    "process_bag_on_cluster",
+    "Batch",
+    "TaskError",
+]

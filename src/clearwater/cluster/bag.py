@@ -10,8 +10,9 @@ from __future__ import annotations
 import os
 import shutil
 import uuid
+from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import Any
 
 from ..api import DEFAULT_METHOD
 from ..io.bag import BagSummary
@@ -53,16 +54,32 @@ def process_bag_on_cluster(
     windows = plan_windows(src, topic, window_seconds=window_seconds, warmup_seconds=warmup)
     parts = dst.parent / f".{dst.name}.parts-{uuid.uuid4().hex[:8]}"
     parts.mkdir(parents=True)
-    options = dict(method=method, params=dict(params or {}), smoothing=smoothing, time_constant=time_constant,
-                   scene_cut=scene_cut, jpeg_quality=jpeg_quality)
+    options = dict(
+        method=method,
+        params=dict(params or {}),
+        smoothing=smoothing,
+        time_constant=time_constant,
+        scene_cut=scene_cut,
+        jpeg_quality=jpeg_quality,
+    )
     try:
         results: list[WindowResult] = []
-        with Batch(client, _window_task, windows, str(src.resolve()), topic, str(parts.resolve()), options,
-                   name="bag", threads=0) as batch:
+        with Batch(
+            client,
+            _window_task,
+            windows,
+            str(src.resolve()),
+            topic,
+            str(parts.resolve()),
+            options,
+            name="bag",
+            threads=0,
+        ) as batch:
             for done in batch.as_completed():
                 results.append(done.result())
         results.sort(key=lambda r: r.index)
-        return join_windows(src, dst, topic=topic, out_topic=out_topic, parts=[r.part for r in results],
-                            progress=progress)
+        return join_windows(
+            src, dst, topic=topic, out_topic=out_topic, parts=[r.part for r in results], progress=progress
+        )
     finally:
         shutil.rmtree(parts, ignore_errors=True)

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
-from typing import Any, Callable, Iterable, Iterator
+from typing import Any
 
 from rich.markup import escape
 
@@ -37,7 +38,9 @@ def cluster_client(scheduler: str, console) -> Iterator[Any]:
 
 
 @contextmanager
-def on_cluster(scheduler: str, console, fn: Callable, items: Iterable, *args: Any, name: str, **kwargs: Any) -> Iterator[Batch]:
+def on_cluster(
+    scheduler: str, console, fn: Callable, items: Iterable, *args: Any, name: str, **kwargs: Any
+) -> Iterator[Batch]:
     """:class:`~clearwater.cluster.tasks.Batch` of ``fn(item, *args, **kwargs)`` on the
     cluster at ``scheduler``; leaving with Ctrl-C cancels it and exits 130."""
     with cluster_client(scheduler, console) as client:

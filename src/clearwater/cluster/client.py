@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import logging
 import re
+from collections.abc import Iterator
 from contextlib import contextmanager
-from typing import Iterator
 
 __all__ = ["parse_scheduler", "open_client", "dashboard_line"]
 
@@ -40,7 +40,8 @@ def parse_scheduler(address: str) -> tuple[str, str | int]:
     if remote and remote.group(1) in _PROTOCOLS and remote.group(2):
         return "remote", text
     raise ValueError(
-        f"--scheduler {address!r}: expected tcp://HOST:PORT (a running Dask scheduler) or local:N (N worker processes here)"
+        f"--scheduler {address!r}: expected tcp://HOST:PORT (a running Dask scheduler) "
+        "or local:N (N worker processes here)"
     )
 
 
@@ -53,7 +54,7 @@ def _has_bokeh() -> bool:
 
 
 @contextmanager
-def open_client(address: str) -> Iterator["distributed.Client"]:  # noqa: F821 - imported lazily
+def open_client(address: str) -> Iterator[distributed.Client]:  # noqa: F821 - imported lazily
     """A ``distributed.Client`` for ``address`` (see :func:`parse_scheduler`), closed on exit.
 
     Raises ValueError for a malformed address or a scheduler that cannot be reached.
@@ -102,5 +103,7 @@ def dashboard_line(client) -> str:
     services = client.scheduler_info().get("services", {})
     if link and "dashboard" in services:
         return f"scheduler {client.scheduler.address}, {workers} worker(s); dashboard {link}"
-    return (f"scheduler {client.scheduler.address}, {workers} worker(s); no dashboard (a scheduler serves one when it "
-            "has bokeh>=3.1 and was not started with --no-dashboard)")
+    return (
+        f"scheduler {client.scheduler.address}, {workers} worker(s); no dashboard (a scheduler serves one when it "
+        "has bokeh>=3.1 and was not started with --no-dashboard)"
+    )

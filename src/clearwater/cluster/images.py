@@ -6,9 +6,10 @@ enhance, write atomically), so the outputs are the same bytes.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Iterable, Mapping
+from typing import Any
 
 __all__ = ["EnhanceSummary", "enhance_files", "failure_reason"]
 
@@ -26,7 +27,7 @@ def failure_reason(source: Path, exc: BaseException) -> str:
     """The one-line reason for a failed file, without the ``"<path>: "`` its message may start with."""
     reason = str(exc) if str(exc) else type(exc).__name__
     prefix = f"{source}: "
-    return reason[len(prefix):] if reason.startswith(prefix) else reason
+    return reason[len(prefix) :] if reason.startswith(prefix) else reason
 
 
 def enhance_files(

@@ -18,8 +18,9 @@ import pickle
 import threading
 import time
 import uuid
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
-from typing import Any, Callable, Generic, Iterable, Iterator, TypeVar
+from typing import Any, Generic, TypeVar
 
 __all__ = ["TaskError", "Batch", "Done", "DRAIN_TIMEOUT"]
 
@@ -129,17 +130,37 @@ class Batch(Generic[T]):
         OpenCV and numba threads inside each task (0 leaves them as the worker has them).
     """
 
-    def __init__(self, client, fn: Callable, items: Iterable[T], *args: Any, name: str = "clearwater",
-                 threads: int = 1, **kwargs: Any) -> None:
+    def __init__(
+        self,
+        client,
+        fn: Callable,
+        items: Iterable[T],
+        *args: Any,
+        name: str = "clearwater",
+        threads: int = 1,
+        **kwargs: Any,
+    ) -> None:
         if isinstance(threads, bool) or not isinstance(threads, int) or threads < 0:
             raise ValueError(f"threads must be a non-negative integer, got {threads!r}")
         self.client = client
         self.items = list(items)
         token = uuid.uuid4().hex[:8]
         n = len(self.items)
-        self.futures = client.map(_task, [fn] * n, self.items, [args] * n, [kwargs] * n, [threads] * n,
-                                  key=[f"{name}-{token}-{i}" for i in range(n)], pure=False) if n else []
-        self._item = {f.key: item for f, item in zip(self.futures, self.items)}
+        self.futures = (
+            client.map(
+                _task,
+                [fn] * n,
+                self.items,
+                [args] * n,
+                [kwargs] * n,
+                [threads] * n,
+                key=[f"{name}-{token}-{i}" for i in range(n)],
+                pure=False,
+            )
+            if n
+            else []
+        )
+        self._item = {f.key: item for f, item in zip(self.futures, self.items, strict=True)}
 
     def as_completed(self) -> Iterator[Done[T]]:
         """Each item with its future, in the order they finish."""
@@ -166,7 +187,7 @@ class Batch(Generic[T]):
                 return
             time.sleep(0.1)
 
-    def __enter__(self) -> "Batch[T]":
+    def __enter__(self) -> Batch[T]:
         return self
 
     def __exit__(self, exc_type, exc, tb) -> None:

@@ -12,14 +12,20 @@ from __future__ import annotations
 import shutil
 import time
 import uuid
+from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import Any
 
 from ..api import DEFAULT_METHOD
 from ..io.video import DEFAULT_CODEC, VideoError, probe
 from ..io.video_segments import join_parts, keyframes
-from ..stream.segments import (DEFAULT_SEGMENT_SECONDS, DEFAULT_WARMUP_TIME_CONSTANTS, SegmentResult, enhance_segment,
-                               plan_segments)
+from ..stream.segments import (
+    DEFAULT_SEGMENT_SECONDS,
+    DEFAULT_WARMUP_TIME_CONSTANTS,
+    SegmentResult,
+    enhance_segment,
+    plan_segments,
+)
 from ..stream.transcode import DEFAULT_FLICKER_STEP, DEFAULT_PRESET, VideoResult
 from .tasks import Batch
 
@@ -72,25 +78,46 @@ def enhance_video_on_cluster(
     info = probe(source)
     if warmup_seconds is None:
         warmup_seconds = DEFAULT_WARMUP_TIME_CONSTANTS * time_constant if smoothing else 0.0
-    segments = plan_segments(keyframes(source), info.time_base, segment_seconds=segment_seconds,
-                             warmup_seconds=warmup_seconds)
+    segments = plan_segments(
+        keyframes(source), info.time_base, segment_seconds=segment_seconds, warmup_seconds=warmup_seconds
+    )
     output.parent.mkdir(parents=True, exist_ok=True)
     parts = output.parent / f".{output.name}.parts-{uuid.uuid4().hex[:8]}"
     parts.mkdir()
-    options = dict(method=m.name, params=values, smoothing=smoothing, time_constant=time_constant, scene_cut=scene_cut,
-                   codec=codec, crf=crf, preset=preset, side_by_side=side_by_side, flicker_step=flicker_step)
+    options = dict(
+        method=m.name,
+        params=values,
+        smoothing=smoothing,
+        time_constant=time_constant,
+        scene_cut=scene_cut,
+        codec=codec,
+        crf=crf,
+        preset=preset,
+        side_by_side=side_by_side,
+        flicker_step=flicker_step,
+    )
     start = time.perf_counter()
     try:
         results: list[SegmentResult] = []
-        with Batch(client, _segment_task, segments, str(source.resolve()), str(parts.resolve()), output.suffix, options,
-                   name="video", threads=0) as batch:
+        with Batch(
+            client,
+            _segment_task,
+            segments,
+            str(source.resolve()),
+            str(parts.resolve()),
+            output.suffix,
+            options,
+            name="video",
+            threads=0,
+        ) as batch:
             for done in batch.as_completed():
                 results.append(done.result())  # the first failure leaves the block: the rest are cancelled
                 if progress is not None:
                     progress(sum(r.frames for r in results), info.frames)
         results.sort(key=lambda r: r.index)
-        _video, audio = join_parts([r.part for r in results], output, source=source, codec=codec, crf=crf,
-                                   preset=preset, overwrite=overwrite)
+        _video, audio = join_parts(
+            [r.part for r in results], output, source=source, codec=codec, crf=crf, preset=preset, overwrite=overwrite
+        )
     finally:
         shutil.rmtree(parts, ignore_errors=True)
     seconds = time.perf_counter() - start

@@ -14,13 +14,25 @@ from __future__ import annotations
 import os
 import pickle
 import tempfile
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Iterator, Mapping
+from typing import Any
 
 from ..ros.image_conv import MalformedImage
 from ..ros.node_logic import EnhancerCore, enhanced_topic_for, stamp_seconds
-from .bag import IMAGE_TYPES, BagError, BagSummary, TopicSummary, _copy_connection, _messages, _open_writer, _remove, _typestore, bag_kind
+from .bag import (
+    IMAGE_TYPES,
+    BagError,
+    BagSummary,
+    TopicSummary,
+    _copy_connection,
+    _messages,
+    _open_writer,
+    _remove,
+    _typestore,
+    bag_kind,
+)
 
 __all__ = ["Window", "WindowResult", "plan_windows", "enhance_window", "join_windows"]
 
@@ -83,7 +95,7 @@ class _Bag:
         self.conns = conns
         self.msgtype = conns[0].msgtype
 
-    def __enter__(self) -> "_Bag":
+    def __enter__(self) -> _Bag:
         return self
 
     def __exit__(self, *exc) -> None:
@@ -107,13 +119,31 @@ def plan_windows(src, topic: str, *, window_seconds: float, warmup_seconds: floa
     return windows
 
 
-def enhance_window(window: Window, src, topic: str, part, *, method: str, params: Mapping[str, Any] | None = None,
-                   smoothing: bool = True, time_constant: float = 1.0, scene_cut: float = 0.35,
-                   jpeg_quality: int = 90) -> WindowResult:
+def enhance_window(
+    window: Window,
+    src,
+    topic: str,
+    part,
+    *,
+    method: str,
+    params: Mapping[str, Any] | None = None,
+    smoothing: bool = True,
+    time_constant: float = 1.0,
+    scene_cut: float = 0.35,
+    jpeg_quality: int = 90,
+) -> WindowResult:
     """Enhance the topic's messages of ``window`` into the part file ``part`` (written atomically)."""
     part = Path(part)
-    core = EnhancerCore({"method": method, "smoothing": smoothing, "time_constant": time_constant,
-                         "scene_cut": scene_cut, "jpeg_quality": jpeg_quality, **dict(params or {})})
+    core = EnhancerCore(
+        {
+            "method": method,
+            "smoothing": smoothing,
+            "time_constant": time_constant,
+            "scene_cut": scene_cut,
+            "jpeg_quality": jpeg_quality,
+            **dict(params or {}),
+        }
+    )
     out: list[tuple[int, bytes | None]] = []
     with _Bag(Path(src), topic) as bag:
         ts = bag.reader.typestore
@@ -131,8 +161,15 @@ def enhance_window(window: Window, src, topic: str, part, *, method: str, params
                     result = out_cls(header=msg.header, format=fmt, data=data)
                 else:
                     img, _ = core.process_image(msg, t)
-                    result = out_cls(header=msg.header, height=img.height, width=img.width, encoding=img.encoding,
-                                     is_bigendian=img.is_bigendian, step=img.step, data=img.data)
+                    result = out_cls(
+                        header=msg.header,
+                        height=img.height,
+                        width=img.width,
+                        encoding=img.encoding,
+                        is_bigendian=img.is_bigendian,
+                        step=img.step,
+                        data=img.data,
+                    )
             except MalformedImage:
                 result = None
             if stamp >= window.start:
@@ -155,8 +192,15 @@ def _enhanced(parts: list[Path]) -> Iterator[tuple[int, bytes | None]]:
             yield from pickle.load(fh)  # our own part files, written by enhance_window
 
 
-def join_windows(src, dst, *, topic: str, out_topic: str | None, parts: list[Path],
-                 progress: Callable[[int, int], None] | None = None) -> BagSummary:
+def join_windows(
+    src,
+    dst,
+    *,
+    topic: str,
+    out_topic: str | None,
+    parts: list[Path],
+    progress: Callable[[int, int], None] | None = None,
+) -> BagSummary:
     """Copy ``src`` into ``dst`` with every message, adding the enhanced messages of ``parts`` (in order)."""
     src, dst = Path(src), Path(dst)
     if dst.exists() or dst.is_symlink():
@@ -178,8 +222,9 @@ def join_windows(src, dst, *, topic: str, out_topic: str | None, parts: list[Pat
                 if bag.kind == "ros1":
                     out_conn = writer.add_connection(out_topic, bag.msgtype, typestore=ts, callerid=first.ext.callerid)
                 else:
-                    out_conn = writer.add_connection(out_topic, bag.msgtype, typestore=ts,
-                                                     offered_qos_profiles=first.ext.offered_qos_profiles)
+                    out_conn = writer.add_connection(
+                        out_topic, bag.msgtype, typestore=ts, offered_qos_profiles=first.ext.offered_qos_profiles
+                    )
                 for conn, stamp, raw in _messages(bag.reader, src, _read_errors()):
                     writer.write(mapping[conn.id], stamp, raw)
                     copied += 1

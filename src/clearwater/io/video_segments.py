@@ -18,9 +18,9 @@ import os
 import queue
 import tempfile
 import threading
+from collections.abc import Iterable, Iterator
 from fractions import Fraction
 from pathlib import Path
-from typing import Iterable, Iterator
 
 from .video import _AUDIO_REMUX, VideoError, VideoFrame, VideoReader, VideoWriter, _container_kind, _open_input
 
@@ -115,7 +115,8 @@ def _decode_span(path: Path, start: int, end: int | None) -> Iterator[VideoFrame
 
 
 def _packets(path: Path, kind: str, stream_out, order: int) -> Iterator[tuple[float, int, object]]:
-    """``(decode time in s, order, packet)`` of the first ``kind`` ("video"/"audio") stream, retargeted to ``stream_out``."""
+    """``(decode time in s, order, packet)`` of the first ``kind`` ("video"/"audio") stream,
+    retargeted to ``stream_out``."""
     container = _open_input(path)
     try:
         stream = getattr(container.streams, kind)[0]
@@ -152,8 +153,9 @@ def _temporary(output: Path) -> Path:
     return Path(tmp)
 
 
-def join_parts(parts: Iterable[str | Path], output, *, source, codec: str, crf: int | None, preset: str,
-               overwrite: bool = False) -> tuple[str, str]:
+def join_parts(
+    parts: Iterable[str | Path], output, *, source, codec: str, crf: int | None, preset: str, overwrite: bool = False
+) -> tuple[str, str]:
     """Join ``parts`` (in order) into ``output`` with the audio of ``source``.
 
     Returns ``(video, audio)``: how each was joined, ``"copied"`` or ``"re-encoded"``
@@ -228,8 +230,9 @@ def _chain(iterators) -> Iterator:
         yield from it
 
 
-def _reencode(parts: list[Path], output: Path, source: Path, *, codec: str, crf: int | None, preset: str,
-              overwrite: bool) -> str:
+def _reencode(
+    parts: list[Path], output: Path, source: Path, *, codec: str, crf: int | None, preset: str, overwrite: bool
+) -> str:
     with VideoReader(parts[0], audio=False) as first:
         width, height = first.info.width, first.info.height
     src = _open_input(source)
@@ -238,8 +241,18 @@ def _reencode(parts: list[Path], output: Path, source: Path, *, codec: str, crf:
         tb = Fraction(vs.time_base or Fraction(1, 90000))
         rate = Fraction(vs.average_rate or vs.guessed_rate or Fraction(30, 1))
         audio = src.streams.audio[0] if src.streams.audio else None
-        writer = VideoWriter(output, width=width, height=height, fps=rate, time_base=tb, codec=codec, crf=crf,
-                             preset=preset, audio_template=audio, overwrite=overwrite)
+        writer = VideoWriter(
+            output,
+            width=width,
+            height=height,
+            fps=rate,
+            time_base=tb,
+            codec=codec,
+            crf=crf,
+            preset=preset,
+            audio_template=audio,
+            overwrite=overwrite,
+        )
         try:
             frames = ((f.time, 0, f) for f in _chain(read_span(p, 0, None) for p in parts))
             streams = [frames] + ([_packets(source, "audio", audio, 1)] if audio is not None else [])

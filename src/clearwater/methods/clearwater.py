@@ -33,10 +33,11 @@ pass (the frame is read once for the statistics and once by the pass that writes
    that the stretch clipped and tempers the strongest corrections.
 
 Global statistics (``estimate``, computed on a copy block-averaged by a power of
-two so that its long side is at most ``stats_size``): ``lamp_gain`` (a 9x16 gain grid), ``compensation`` (the two gains of
-step 2), ``low`` and ``high`` (step 3). ``render`` applies them with the fused numba
-kernel :func:`clearwater.ops._global_colour_pass.render_kernel`; ``reference`` is the
-same computation written plainly in float64.
+two so that its long side is at most ``stats_size``): ``lamp_gain`` (a 9x16 gain
+grid), ``compensation`` (the two gains of step 2), ``low`` and ``high`` (step 3).
+``render`` applies them with the fused numba kernel
+:func:`clearwater.ops._global_colour_pass.render_kernel`; ``reference`` is the same
+computation written plainly in float64.
 
 Parameters were chosen on ``lsui_test_sample`` only (a coordinate search on mean PSNR
 + 30 mean SSIM); ``uieb_t90_subset`` and the EUVP sets are held out. See
@@ -58,7 +59,14 @@ from ..ops._global_colour_pass import render_kernel
 from ..ops._halve import halve_u8_to_f32
 from ..ops.channel_compensation import compensate_channels, compensation_gains
 from ..ops.histogram_stretch import saturation_limits
-from ..ops.lamp_compensation import GRID_COLS, GRID_ROWS, gain_grid, illumination_grid, nonuniformity_weight, upsample_grid
+from ..ops.lamp_compensation import (
+    GRID_COLS,
+    GRID_ROWS,
+    gain_grid,
+    illumination_grid,
+    nonuniformity_weight,
+    upsample_grid,
+)
 from ..ops.saturation_matrix import saturation_matrix
 from .registry import Method, Param
 
@@ -123,7 +131,16 @@ def _halve_to_float32(x: np.ndarray) -> np.ndarray:
     return out
 
 
-def _stats_from_small(small: np.ndarray, *, red: float, blue: float, low_percent: float, high_percent: float, lamp: float, plain: bool = False) -> dict[str, np.ndarray]:
+def _stats_from_small(
+    small: np.ndarray,
+    *,
+    red: float,
+    blue: float,
+    low_percent: float,
+    high_percent: float,
+    lamp: float,
+    plain: bool = False,
+) -> dict[str, np.ndarray]:
     """All global statistics from a small float64 RGB frame in 0..1.
 
     The fast path (``plain=False``, the estimate of a C-contiguous frame) takes the
@@ -148,7 +165,17 @@ def _stats_from_small(small: np.ndarray, *, red: float, blue: float, low_percent
     return {"lamp_gain": gain, "compensation": comp, "low": low, "high": high}
 
 
-def _estimate(image: np.ndarray, *, red: float, blue: float, low_percent: float, high_percent: float, lamp: float, stats_size: int, **_: Any) -> dict[str, np.ndarray]:
+def _estimate(
+    image: np.ndarray,
+    *,
+    red: float,
+    blue: float,
+    low_percent: float,
+    high_percent: float,
+    lamp: float,
+    stats_size: int,
+    **_: Any,
+) -> dict[str, np.ndarray]:
     """Global statistics of a uint8 RGB frame (computed on a small copy)."""
     small = _small(image, stats_size).astype(np.float64) * (1.0 / 255.0)  # uint8 or float32 0..255
     return _stats_from_small(small, red=red, blue=blue, low_percent=low_percent, high_percent=high_percent, lamp=lamp)
@@ -183,7 +210,9 @@ def _tone(y: np.ndarray, midtone: float, contrast: float) -> np.ndarray:
     return y + y * (1.0 - y) * (midtone + contrast * (2.0 * y - 1.0))
 
 
-def _render(image: np.ndarray, stats: dict, *, midtone: float, contrast: float, saturation: float, mix: float, **_: Any) -> np.ndarray:
+def _render(
+    image: np.ndarray, stats: dict, *, midtone: float, contrast: float, saturation: float, mix: float, **_: Any
+) -> np.ndarray:
     """Fast path: one fused pass over the uint8 frame with the given statistics."""
     s = _checked_stats(stats)
     src = np.ascontiguousarray(image)
@@ -191,7 +220,9 @@ def _render(image: np.ndarray, stats: dict, *, midtone: float, contrast: float, 
         raise ValueError(f"clearwater render needs an (H, W, 3) uint8 image, got {src.dtype} {src.shape}")
     low, span = _span(s["low"], s["high"])
     matrix = (1.0 - mix) * saturation_matrix(saturation=saturation)
-    coef = np.concatenate([s["compensation"], low, 1.0 / span, [midtone, contrast], matrix.ravel(), [mix]]).astype(np.float32)
+    coef = np.concatenate([s["compensation"], low, 1.0 / span, [midtone, contrast], matrix.ravel(), [mix]]).astype(
+        np.float32
+    )
     gain = np.ascontiguousarray(s["lamp_gain"])
     use_gain = bool(np.any(gain != 1.0))
     out = np.empty_like(src)
@@ -215,17 +246,40 @@ def _render_bands(src: np.ndarray, out: np.ndarray, gain: np.ndarray, use_gain: 
         return
     edges = [h * k // bands for k in range(bands + 1)]
     pool = helper_pool(bands - 1)
-    jobs = [pool.submit(render_kernel, flat_src[a:b], flat_out[a:b], gain, use_gain, coef, a, h)
-            for a, b in zip(edges[:-2], edges[1:-1])]
-    render_kernel(flat_src[edges[-2]:], flat_out[edges[-2]:], gain, use_gain, coef, edges[-2], h)
+    jobs = [
+        pool.submit(render_kernel, flat_src[a:b], flat_out[a:b], gain, use_gain, coef, a, h)
+        for a, b in zip(edges[:-2], edges[1:-1], strict=True)
+    ]
+    render_kernel(flat_src[edges[-2] :], flat_out[edges[-2] :], gain, use_gain, coef, edges[-2], h)
     for job in jobs:
         job.result()
 
 
-def _reference(image: np.ndarray, *, red: float, blue: float, low_percent: float, high_percent: float, midtone: float, contrast: float, saturation: float, mix: float, lamp: float, stats_size: int) -> np.ndarray:
+def _reference(
+    image: np.ndarray,
+    *,
+    red: float,
+    blue: float,
+    low_percent: float,
+    high_percent: float,
+    midtone: float,
+    contrast: float,
+    saturation: float,
+    mix: float,
+    lamp: float,
+    stats_size: int,
+) -> np.ndarray:
     """The same computation, plainly, in float64 on a 0..1 RGB image."""
     x = np.asarray(image, dtype=np.float64)
-    s = _stats_from_small(_small(x, stats_size), red=red, blue=blue, low_percent=low_percent, high_percent=high_percent, lamp=lamp, plain=True)
+    s = _stats_from_small(
+        _small(x, stats_size),
+        red=red,
+        blue=blue,
+        low_percent=low_percent,
+        high_percent=high_percent,
+        lamp=lamp,
+        plain=True,
+    )
     gain = upsample_grid(s["lamp_gain"], x.shape[:2])[..., None]
     lit = np.minimum(x * gain, 1.0)
     compensated = compensate_channels(lit, gains=s["compensation"])

@@ -57,8 +57,13 @@ def _check_model(value: str) -> str:
 
 
 PARAMS = (
-    Param("model", "", "weights file (.npz) from `clearwater train`; empty: the built-in weights", str,
-          validate=_check_model),
+    Param(
+        "model",
+        "",
+        "weights file (.npz) from `clearwater train`; empty: the built-in weights",
+        str,
+        validate=_check_model,
+    ),
 )
 
 
@@ -108,7 +113,9 @@ def _checked(stats: dict) -> dict[str, np.ndarray]:
             raise ValueError(f"clearwater-net stats lack {key!r}; expected keys {sorted(STAT_SHAPES)} (from estimate)")
         value = np.asarray(stats[key], dtype=np.float64)
         if value.shape != shape or not np.all(np.isfinite(value)):
-            raise ValueError(f"clearwater-net stats[{key!r}] must be finite with shape {shape}, got shape {value.shape}")
+            raise ValueError(
+                f"clearwater-net stats[{key!r}] must be finite with shape {shape}, got shape {value.shape}"
+            )
         out[key] = value
     return out
 

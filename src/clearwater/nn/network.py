@@ -26,7 +26,6 @@ Weights are a dict of float32 arrays named as in :data:`WEIGHT_SHAPES`.
 
 from __future__ import annotations
 
-import cv2
 import numpy as np
 
 __all__ = [
@@ -82,14 +81,16 @@ for _k, _cout in enumerate(CHANNELS):
     WEIGHT_SHAPES[f"conv{_k}.weight"] = (_cout, _cin, 3, 3)
     WEIGHT_SHAPES[f"conv{_k}.bias"] = (_cout,)
     _cin = _cout
-WEIGHT_SHAPES.update({
-    "hidden.weight": (HIDDEN, CHANNELS[-1] + N_FEATURES),
-    "hidden.bias": (HIDDEN,),
-    "global_out.weight": (N_GLOBAL, HIDDEN),
-    "global_out.bias": (N_GLOBAL,),
-    "local_out.weight": (N_LOCAL, CHANNELS[2] + HIDDEN),
-    "local_out.bias": (N_LOCAL,),
-})
+WEIGHT_SHAPES.update(
+    {
+        "hidden.weight": (HIDDEN, CHANNELS[-1] + N_FEATURES),
+        "hidden.bias": (HIDDEN,),
+        "global_out.weight": (N_GLOBAL, HIDDEN),
+        "global_out.bias": (N_GLOBAL,),
+        "local_out.weight": (N_LOCAL, CHANNELS[2] + HIDDEN),
+        "local_out.bias": (N_LOCAL,),
+    }
+)
 
 
 def _bins(n: int) -> np.ndarray:

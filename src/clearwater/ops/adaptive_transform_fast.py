@@ -88,8 +88,15 @@ def _rows(src, dst, grid, y0, y1, wy, x0, wx, starts, coef, poly, row0):  # prag
         for k in range(starts.shape[0] - 1):
             x, end = starts[k], starts[k + 1]
             i = x0[x]
-            _run(src[r, 3 * x : 3 * end], dst[r, 3 * x : 3 * end], wx[x:end], row[i], row[min(i + 1, cols - 1)],
-                 coef, poly)
+            _run(
+                src[r, 3 * x : 3 * end],
+                dst[r, 3 * x : 3 * end],
+                wx[x:end],
+                row[i],
+                row[min(i + 1, cols - 1)],
+                coef,
+                poly,
+            )
 
 
 def pack_transform(transform: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -99,8 +106,11 @@ def pack_transform(transform: dict[str, np.ndarray]) -> tuple[np.ndarray, np.nda
         raise ValueError(f"the fused pass takes quintic curves, (3, 6) coefficients; got shape {curves.shape}")
     grid = np.concatenate([np.exp(transform["log_gain"]), transform["veil"]], axis=2)
     coef = np.concatenate([np.asarray(transform["matrix"]).ravel(), transform["offset"]])
-    return (np.ascontiguousarray(grid, np.float32), coef.astype(np.float32),
-            np.ascontiguousarray(bernstein_to_power(curves), np.float32))
+    return (
+        np.ascontiguousarray(grid, np.float32),
+        coef.astype(np.float32),
+        np.ascontiguousarray(bernstein_to_power(curves), np.float32),
+    )
 
 
 @lru_cache(maxsize=16)
@@ -109,8 +119,14 @@ def _axes(h: int, w: int, rows: int, cols: int) -> tuple[np.ndarray, ...]:
     y0, y1, wy = grid_coordinates(h, rows)
     x0, _, wx = grid_coordinates(w, cols)
     starts = np.concatenate([[0], np.flatnonzero(np.diff(x0)) + 1, [w]]).astype(np.int64)
-    axes = (y0.astype(np.int32), y1.astype(np.int32), wy.astype(np.float32), x0.astype(np.int32),
-            wx.astype(np.float32), starts)
+    axes = (
+        y0.astype(np.int32),
+        y1.astype(np.int32),
+        wy.astype(np.float32),
+        x0.astype(np.int32),
+        wx.astype(np.float32),
+        starts,
+    )
     for a in axes:
         a.setflags(write=False)
     return axes
@@ -136,8 +152,10 @@ def adaptive_transform_u8(image: np.ndarray, transform: dict[str, np.ndarray], *
     jobs = []
     if bands > 1:
         pool = helper_pool(bands - 1)
-        jobs = [pool.submit(_rows, flat_src[a:b], flat_out[a:b], grid, *axes, coef, poly, a)
-                for a, b in zip(edges[:-2], edges[1:-1])]
+        jobs = [
+            pool.submit(_rows, flat_src[a:b], flat_out[a:b], grid, *axes, coef, poly, a)
+            for a, b in zip(edges[:-2], edges[1:-1], strict=True)
+        ]
     a = edges[-2]
     _rows(flat_src[a:], flat_out[a:], grid, *axes, coef, poly, a)
     for job in jobs:

@@ -12,10 +12,11 @@ leaves 0.7 % of the difference (a scene cut in the warm-up makes it exact).
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -24,8 +25,14 @@ from ..io.video_segments import read_span
 from .enhancer import StreamEnhancer
 from .flicker import FlickerMeter
 
-__all__ = ["Segment", "SegmentResult", "plan_segments", "enhance_segment", "DEFAULT_SEGMENT_SECONDS",
-           "DEFAULT_WARMUP_TIME_CONSTANTS"]
+__all__ = [
+    "Segment",
+    "SegmentResult",
+    "plan_segments",
+    "enhance_segment",
+    "DEFAULT_SEGMENT_SECONDS",
+    "DEFAULT_WARMUP_TIME_CONSTANTS",
+]
 
 #: Target length of a segment: long enough that the warm-up stays a fraction of the
 #: work, short enough that a 5-minute video gives every worker of a small cluster a share.
@@ -58,8 +65,13 @@ class SegmentResult:
     flicker_pairs: int
 
 
-def plan_segments(keyframes: list[int], time_base: Fraction, *, segment_seconds: float = DEFAULT_SEGMENT_SECONDS,
-                  warmup_seconds: float = 0.0) -> list[Segment]:
+def plan_segments(
+    keyframes: list[int],
+    time_base: Fraction,
+    *,
+    segment_seconds: float = DEFAULT_SEGMENT_SECONDS,
+    warmup_seconds: float = 0.0,
+) -> list[Segment]:
     """Cut at the first keyframe at least ``segment_seconds`` after the previous cut."""
     if not segment_seconds > 0:
         raise ValueError(f"segment_seconds must be positive, got {segment_seconds!r}")
@@ -101,12 +113,22 @@ def enhance_segment(
     source = Path(source)
     part = Path(part)
     info = probe(source)
-    enhancer = StreamEnhancer(method, time_constant=time_constant, smoothing=smoothing, scene_cut=scene_cut,
-                              **dict(params or {}))
+    enhancer = StreamEnhancer(
+        method, time_constant=time_constant, smoothing=smoothing, scene_cut=scene_cut, **dict(params or {})
+    )
     enhancer.fps = float(info.fps)
     meter = FlickerMeter(step=flicker_step)
-    writer = VideoWriter(part, width=info.width * (2 if side_by_side else 1), height=info.height, fps=info.fps,
-                         time_base=info.time_base, codec=codec, crf=crf, preset=preset, overwrite=True)
+    writer = VideoWriter(
+        part,
+        width=info.width * (2 if side_by_side else 1),
+        height=info.height,
+        fps=info.fps,
+        time_base=info.time_base,
+        codec=codec,
+        crf=crf,
+        preset=preset,
+        overwrite=True,
+    )
     try:
         frames = 0
         first = last = None

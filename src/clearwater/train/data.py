@@ -24,9 +24,9 @@ the order in which files are listed and a file stays on its side when others are
 from __future__ import annotations
 
 import hashlib
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Sequence
 
 import cv2
 import numpy as np
@@ -49,8 +49,15 @@ __all__ = [
 
 #: The water types that training renders mix.
 TRAIN_WATERS = (
-    "ocean-I", "ocean-IA", "ocean-IB", "ocean-III",
-    "coastal-1C", "coastal-3C", "coastal-7C", "coastal-9C", "mine-yellow",
+    "ocean-I",
+    "ocean-IA",
+    "ocean-IB",
+    "ocean-III",
+    "coastal-1C",
+    "coastal-3C",
+    "coastal-7C",
+    "coastal-9C",
+    "mine-yellow",
 )
 #: Water types no training render uses (the demo's brown, green and blue waters).
 HELD_OUT_WATERS = ("mine-brown", "coastal-5C", "ocean-II")
@@ -91,7 +98,8 @@ def split_pairs(pairs: Sequence[Pair], *, val_fraction: float, seed: int) -> tup
     """Split pairs into (train, validation) by a hash of the set and file name."""
     if not 0.0 <= val_fraction < 1.0:
         raise ValueError(f"val_fraction must be in [0, 1), got {val_fraction!r}")
-    train, val = [], []
+    train: list[Pair] = []
+    val: list[Pair] = []
     for p in pairs:
         (val if _side(f"{p.source}/{p.raw.name}", seed) < val_fraction else train).append(p)
     return train, val
@@ -134,8 +142,9 @@ def _random_water(rng: np.random.Generator, most_turbid: float) -> WaterType:
 def _random_depth(rng: np.random.Generator, size: int, fov: float) -> np.ndarray:
     kind = rng.choice(["wall", "floor", "tunnel"], p=[0.45, 0.3, 0.25])
     if kind == "tunnel":
-        return distance_map("tunnel", (size, size), radius=rng.uniform(0.8, 3.0), length=rng.uniform(3.0, 20.0),
-                            fov_deg=fov)
+        return distance_map(
+            "tunnel", (size, size), radius=rng.uniform(0.8, 3.0), length=rng.uniform(3.0, 20.0), fov_deg=fov
+        )
     edge = 85.0 - fov / 2.0  # beyond this the plane turns edge-on inside the field of view
     tilt = rng.uniform(-min(55.0, edge), min(55.0, edge)) if kind == "wall" else rng.uniform(0.6 * edge, edge)
     d = distance_map("wall", (size, size), distance=rng.uniform(0.6, 4.0), tilt_deg=tilt, fov_deg=fov)
@@ -148,8 +157,9 @@ def _random_lamps(rng: np.random.Generator) -> tuple[Lamp, ...]:
         pos = np.array([rng.uniform(-0.5, 0.5), rng.uniform(-0.4, 0.2), rng.uniform(-0.1, 0.1)])
         target = np.array([rng.uniform(-0.6, 0.6), rng.uniform(-0.4, 0.4), rng.uniform(1.0, 4.0)])
         axis = (target - pos) / np.linalg.norm(target - pos)
-        lamps.append(Lamp(tuple(pos), tuple(axis), half_angle_deg=rng.uniform(15.0, 50.0),
-                          intensity=rng.uniform(0.5, 1.5)))
+        lamps.append(
+            Lamp(tuple(pos), tuple(axis), half_angle_deg=rng.uniform(15.0, 50.0), intensity=rng.uniform(0.5, 1.5))
+        )
     return tuple(lamps)
 
 
@@ -203,7 +213,9 @@ def build_examples(
     pair's source name to its sampling weight (default 1); renders weigh 1.
     """
     if renders_per_pair < 0 or not 0.0 <= lamp_share <= 1.0:
-        raise ValueError(f"renders_per_pair must be >= 0 and lamp_share in [0, 1], got {renders_per_pair}, {lamp_share}")
+        raise ValueError(
+            f"renders_per_pair must be >= 0 and lamp_share in [0, 1], got {renders_per_pair}, {lamp_share}"
+        )
     rng = np.random.default_rng(seed)
     raws, refs, wts, kinds = [], [], [], []
     for k, pair in enumerate(pairs):

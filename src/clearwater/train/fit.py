@@ -16,8 +16,9 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
-from typing import Callable
+from typing import Any
 
 import numpy as np
 
@@ -91,7 +92,7 @@ def evaluate(model: Predictor, ex: Examples, batch_size: int = 64) -> dict[str, 
             out = apply_transform(image, glob, local, feats).permute(0, 2, 3, 1).numpy()
             out8 = np.clip(np.rint(out * 255.0), 0, 255)
             mse = ((out8 - ex.reference[sl].astype(np.float64)) ** 2).mean(axis=(1, 2, 3))
-            for kind, m in zip(ex.kind[sl], mse):
+            for kind, m in zip(ex.kind[sl], mse, strict=True):
                 scores.setdefault(kind, []).append(10.0 * math.log10(255.0**2 / max(m, 1e-10)))
     model.train()
     return {k: float(np.mean(v)) for k, v in sorted(scores.items())}
@@ -146,7 +147,7 @@ def fit(
             total += loss.item()
             if progress:
                 progress(step, steps, loss.item())
-        record = {"epoch": epoch + 1, "loss": total / per_epoch, "seconds": time.perf_counter() - start}
+        record: dict[str, Any] = {"epoch": epoch + 1, "loss": total / per_epoch, "seconds": time.perf_counter() - start}
         if val is not None and len(val):
             record["val_psnr"] = evaluate(model, val)
         history.append(record)

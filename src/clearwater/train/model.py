@@ -12,7 +12,19 @@ import math
 
 import numpy as np
 
-from ..nn.network import LOG_EPS, MIN_SPAN, N_INPUT, CHANNELS, CURVE_DEGREE, HIDDEN, MAX_LOG_GAIN, N_FEATURES, N_GLOBAL, N_LOCAL, WEIGHT_SHAPES
+from ..nn.network import (
+    CHANNELS,
+    CURVE_DEGREE,
+    HIDDEN,
+    LOG_EPS,
+    MAX_LOG_GAIN,
+    MIN_SPAN,
+    N_FEATURES,
+    N_GLOBAL,
+    N_INPUT,
+    N_LOCAL,
+    WEIGHT_SHAPES,
+)
 from ._torch import torch
 
 nn = torch.nn

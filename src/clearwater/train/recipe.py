@@ -19,9 +19,9 @@ import hashlib
 import json
 import math
 import time
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Callable, Sequence
 
 import numpy as np
 
@@ -65,8 +65,14 @@ def _sha256(path: Path) -> str:
 
 def _manifest(pairs: Sequence[Pair], side: str) -> list[dict]:
     return [
-        {"set": p.source, "raw": p.raw.name, "reference": p.reference.name, "side": side,
-         "raw_sha256": _sha256(p.raw), "reference_sha256": _sha256(p.reference)}
+        {
+            "set": p.source,
+            "raw": p.raw.name,
+            "reference": p.reference.name,
+            "side": side,
+            "raw_sha256": _sha256(p.raw),
+            "reference_sha256": _sha256(p.reference),
+        }
         for p in pairs
     ]
 
@@ -84,7 +90,10 @@ def score_pairs(pairs: Sequence[Pair], model: str | Path) -> dict[str, tuple[flo
     out = {}
     for p in pairs:
         raw, ref = read_image(p.raw), read_image(p.reference)
-        out[f"{p.source}/{p.raw.name}"] = (_psnr(raw, ref), _psnr(enhance(raw, method="clearwater-net", model=str(model)), ref))
+        out[f"{p.source}/{p.raw.name}"] = (
+            _psnr(raw, ref),
+            _psnr(enhance(raw, method="clearwater-net", model=str(model)), ref),
+        )
     return out
 
 
@@ -115,16 +124,24 @@ def train(
         return (lambda done, total, *_: progress(name, done, total)) if progress else None
 
     build = dict(size=recipe.size, renders_per_pair=recipe.renders_per_pair, lamp_share=recipe.lamp_share)
-    examples = build_examples(train_pairs, seed=recipe.config.seed, weights=SOURCE_WEIGHTS, progress=stage("examples"),
-                              **build)
+    examples = build_examples(
+        train_pairs, seed=recipe.config.seed, weights=SOURCE_WEIGHTS, progress=stage("examples"), **build
+    )
     val_examples = build_examples(val_pairs, seed=recipe.config.seed + 1, **build) if val_pairs else None
     partial = Path(output).with_name(Path(output).name + ".checkpoint.npz")
 
     def checkpoint(weights: dict[str, np.ndarray], record: dict) -> None:
         save_weights(partial, weights, {"checkpoint": record})
 
-    weights, history = fit(examples, recipe.config, val=val_examples, init=init_weights, progress=stage("training"),
-                           log=log, checkpoint=checkpoint)
+    weights, history = fit(
+        examples,
+        recipe.config,
+        val=val_examples,
+        init=init_weights,
+        progress=stage("training"),
+        log=log,
+        checkpoint=checkpoint,
+    )
     meta = {
         "recipe": {**asdict(recipe), "config": asdict(recipe.config)},
         "folders": [Path(f).name for f in folders],
@@ -141,5 +158,6 @@ def train(
     if manifest is not None:
         doc = {**meta, "files": _manifest(train_pairs, "train") + _manifest(val_pairs, "validation")}
         Path(manifest).write_text(json.dumps(doc, indent=1, sort_keys=True) + "\n", encoding="utf-8")
-    return TrainResult(output, len(train_pairs), len(val_pairs), len(examples), time.perf_counter() - start,
-                       scores, history)
+    return TrainResult(
+        output, len(train_pairs), len(val_pairs), len(examples), time.perf_counter() - start, scores, history
+    )
