@@ -45,7 +45,7 @@ class Predictor(nn.Module):
         self.hidden = nn.Linear(CHANNELS[-1] + N_FEATURES, HIDDEN)
         self.global_out = nn.Linear(HIDDEN, N_GLOBAL)
         self.local_out = nn.Linear(CHANNELS[2] + HIDDEN, N_LOCAL)
-        for head in (self.global_out, self.local_out):  # start from the identity transform
+        for head in (self.global_out, self.local_out):  # start from the per-channel stretch
             nn.init.zeros_(head.weight)
             nn.init.zeros_(head.bias)
 
