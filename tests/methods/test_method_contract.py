@@ -113,6 +113,8 @@ def test_method_is_registered_with_citation_and_valid_defaults(name):
         assert m.citation == "-"
     else:
         assert len(m.citation) > 20 and m.citation != "-"
+    if name in FAST_VS_REFERENCE_DB:
+        assert m.reference is not None  # its fast path is held to this float64 reference
     for p in m.params:
         assert p.check(p.default) == p.default  # every default lies in its declared range
 
