@@ -271,6 +271,7 @@ def _make_video(path: Path, seconds: float) -> None:
 def bench_video(tmp: Path, seconds: float) -> None:
     from clearwater.cluster.video import enhance_video_on_cluster
     from clearwater.io.video import VideoReader
+    from clearwater.metrics import psnr as metrics_psnr
 
     video = tmp / "long.mp4"
     _make_video(video, seconds)
@@ -298,9 +299,9 @@ def bench_video(tmp: Path, seconds: float) -> None:
         VideoReader(tmp / "lossless.mp4", audio=False) as c,
     ):
         for x, y, z in zip(a, b, c, strict=True):
-            psnr["cluster"].append(_psnr(x.rgb, y.rgb))
-            psnr["local"].append(_psnr(x.rgb, z.rgb))
-            psnr["noise_cluster"].append(_psnr(y.rgb, z.rgb))
+            psnr["cluster"].append(metrics_psnr(x.rgb, y.rgb))
+            psnr["local"].append(metrics_psnr(x.rgb, z.rgb))
+            psnr["noise_cluster"].append(metrics_psnr(y.rgb, z.rgb))
     q = {k: (min(v), float(np.median(v))) for k, v in psnr.items()}
     print(
         f"video 1080p, {seconds:.0f} s ({result.frames} frames, {len(psnr['local'])} compared): `clearwater video` "
@@ -314,11 +315,6 @@ def bench_video(tmp: Path, seconds: float) -> None:
         f"{q['noise_cluster'][0]:.1f} / median "
         f"{q['noise_cluster'][1]:.1f} dB"
     )
-
-
-def _psnr(a: np.ndarray, b: np.ndarray) -> float:
-    mse = float(np.mean((a.astype(np.float64) - b) ** 2))
-    return float("inf") if mse == 0 else 10 * np.log10(255.0**2 / mse)
 
 
 def main() -> None:

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from clearwater.methods import get_method
+from clearwater.methods.registry import checked_stats
 from clearwater.ops._global_colour_pass import render_kernel
 
 cw = importlib.import_module("clearwater.methods.clearwater")
@@ -30,7 +31,7 @@ def _lamp_frame(h: int = 270, w: int = 480) -> np.ndarray:
 
 def _kernel_inputs(frame: np.ndarray):
     params = METHOD.resolve({"lamp": 1.0})
-    stats = cw._checked_stats(METHOD.estimate(frame, **params))
+    stats = checked_stats(METHOD.estimate(frame, **params), cw.STAT_KEYS, method="clearwater")
     low, span = cw._span(stats["low"], stats["high"])
     matrix = (1.0 - params["mix"]) * cw.saturation_matrix(saturation=params["saturation"])
     coef = np.concatenate(

@@ -145,43 +145,29 @@ def register(app: typer.Typer) -> None:
         main = threading.current_thread() is threading.main_thread()
         previous = signal.signal(signal.SIGTERM, _interrupt) if main else None  # a kill removes the partial file too
         try:
-            if scheduler is not None:
+            args = (
+                source,
+                output,
+                method,
+                params,
+                no_smoothing,
+                time_constant,
+                codec,
+                crf,
+                preset,
+                side_by_side,
+                overwrite,
+                total,
+                columns,
+            )
+            if scheduler is None:
+                _run_video(*args)
+            else:
                 from ..cluster.cli import cluster_client
                 from ..cluster.video import enhance_video_on_cluster
 
                 with cluster_client(scheduler, console) as client:
-                    _run_video(
-                        source,
-                        output,
-                        method,
-                        params,
-                        no_smoothing,
-                        time_constant,
-                        codec,
-                        crf,
-                        preset,
-                        side_by_side,
-                        overwrite,
-                        total,
-                        columns,
-                        partial(enhance_video_on_cluster, client),
-                    )
-            else:
-                _run_video(
-                    source,
-                    output,
-                    method,
-                    params,
-                    no_smoothing,
-                    time_constant,
-                    codec,
-                    crf,
-                    preset,
-                    side_by_side,
-                    overwrite,
-                    total,
-                    columns,
-                )
+                    _run_video(*args, partial(enhance_video_on_cluster, client))
         finally:
             if main:
                 signal.signal(signal.SIGTERM, previous)

@@ -68,7 +68,7 @@ from ..ops.lamp_compensation import (
     upsample_grid,
 )
 from ..ops.saturation_matrix import saturation_matrix
-from .registry import Method, Param
+from .registry import Method, Param, checked_stats
 
 __all__ = ["METHOD", "MIN_SPAN", "STAT_KEYS", "BAND_PIXELS"]
 
@@ -181,18 +181,6 @@ def _estimate(
     return _stats_from_small(small, red=red, blue=blue, low_percent=low_percent, high_percent=high_percent, lamp=lamp)
 
 
-def _checked_stats(stats: dict) -> dict[str, np.ndarray]:
-    out = {}
-    for key, shape in STAT_KEYS.items():
-        if key not in stats:
-            raise ValueError(f"clearwater stats lack {key!r}; expected keys {sorted(STAT_KEYS)} (from estimate)")
-        value = np.asarray(stats[key], dtype=np.float64)
-        if value.shape != shape or not np.all(np.isfinite(value)):
-            raise ValueError(f"clearwater stats[{key!r}] must be finite with shape {shape}, got shape {value.shape}")
-        out[key] = value
-    return out
-
-
 def _span(low: np.ndarray, high: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Stretch limits widened to at least MIN_SPAN so that their middle ``m`` keeps its
     level: ``low = m (1 - MIN_SPAN)``, which the stretch maps to 0 and ``m`` to ``m``
@@ -214,7 +202,7 @@ def _render(
     image: np.ndarray, stats: dict, *, midtone: float, contrast: float, saturation: float, mix: float, **_: Any
 ) -> np.ndarray:
     """Fast path: one fused pass over the uint8 frame with the given statistics."""
-    s = _checked_stats(stats)
+    s = checked_stats(stats, STAT_KEYS, method="clearwater")
     src = np.ascontiguousarray(image)
     if src.dtype != np.uint8 or src.ndim != 3 or src.shape[2] != 3:
         raise ValueError(f"clearwater render needs an (H, W, 3) uint8 image, got {src.dtype} {src.shape}")

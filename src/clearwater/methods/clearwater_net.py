@@ -33,7 +33,7 @@ from ..nn.thumbnail_fast import thumbnail_u8
 from ..nn.weights import load_weights
 from ..ops.adaptive_transform import adaptive_transform
 from ..ops.adaptive_transform_fast import adaptive_transform_u8
-from .registry import Method, Param
+from .registry import Method, Param, checked_stats
 
 __all__ = ["METHOD", "STAT_SHAPES"]
 
@@ -106,23 +106,11 @@ def _estimate(image: np.ndarray, *, model: str = "", **_: Any) -> dict[str, np.n
     return _predict(thumbnail_u8(image), model, fast=True)
 
 
-def _checked(stats: dict) -> dict[str, np.ndarray]:
-    out = {}
-    for key, shape in STAT_SHAPES.items():
-        if key not in stats:
-            raise ValueError(f"clearwater-net stats lack {key!r}; expected keys {sorted(STAT_SHAPES)} (from estimate)")
-        value = np.asarray(stats[key], dtype=np.float64)
-        if value.shape != shape or not np.all(np.isfinite(value)):
-            raise ValueError(
-                f"clearwater-net stats[{key!r}] must be finite with shape {shape}, got shape {value.shape}"
-            )
-        out[key] = value
-    return out
-
-
 def _render(image: np.ndarray, stats: dict, **_: Any) -> np.ndarray:
     """Fast path: the transform applied to the uint8 frame in one fused pass."""
-    return adaptive_transform_u8(image, _checked(stats), threads=numba.get_num_threads())
+    return adaptive_transform_u8(
+        image, checked_stats(stats, STAT_SHAPES, method="clearwater-net"), threads=numba.get_num_threads()
+    )
 
 
 def _reference(image: np.ndarray, *, model: str = "") -> np.ndarray:

@@ -28,7 +28,7 @@ import numpy as np
 
 from .._jit import compiling
 
-__all__ = ["Param", "Method", "close_matches"]
+__all__ = ["Param", "Method", "close_matches", "checked_stats"]
 
 
 def close_matches(name: str, valid: Sequence[str]) -> str:
@@ -110,6 +110,24 @@ class Param:
         elif self.low is not None or self.high is not None:
             rng = f" in [{'' if self.low is None else self.low}, {'' if self.high is None else self.high}]"
         return f"{self.name}={self.default!r} ({self.kind.__name__}{rng}): {self.help}"
+
+
+def checked_stats(
+    stats: Mapping[str, Any], shapes: Mapping[str, tuple[int, ...]], *, method: str
+) -> dict[str, np.ndarray]:
+    """The statistics ``render`` was given, as float64 arrays of the declared ``shapes``.
+
+    Raises ValueError naming the method and the key that is missing, misshapen or not finite.
+    """
+    out = {}
+    for key, shape in shapes.items():
+        if key not in stats:
+            raise ValueError(f"{method} stats lack {key!r}; expected keys {sorted(shapes)} (from estimate)")
+        value = np.asarray(stats[key], dtype=np.float64)
+        if value.shape != shape or not np.all(np.isfinite(value)):
+            raise ValueError(f"{method} stats[{key!r}] must be finite with shape {shape}, got shape {value.shape}")
+        out[key] = value
+    return out
 
 
 def _no_stats(image: np.ndarray, **params: Any) -> dict[str, np.ndarray]:

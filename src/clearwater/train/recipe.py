@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
@@ -77,22 +76,18 @@ def _manifest(pairs: Sequence[Pair], side: str) -> list[dict]:
     ]
 
 
-def _psnr(a: np.ndarray, b: np.ndarray) -> float:
-    mse = float(np.mean((a.astype(np.float64) - b.astype(np.float64)) ** 2))
-    return 10.0 * math.log10(255.0**2 / mse) if mse > 0 else float("inf")
-
-
 def score_pairs(pairs: Sequence[Pair], model: str | Path) -> dict[str, tuple[float, float]]:
     """Full-resolution PSNR of each pair's raw image and of its enhancement by ``model``."""
     from ..api import enhance
     from ..io.image import read_image
+    from ..metrics import psnr
 
     out = {}
     for p in pairs:
         raw, ref = read_image(p.raw), read_image(p.reference)
         out[f"{p.source}/{p.raw.name}"] = (
-            _psnr(raw, ref),
-            _psnr(enhance(raw, method="clearwater-net", model=str(model)), ref),
+            psnr(raw, ref),
+            psnr(enhance(raw, method="clearwater-net", model=str(model)), ref),
         )
     return out
 
